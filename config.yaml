@@ -1,0 +1,51 @@
+# Paper-scale configuration (Marques et al. 2022, Sections 5.1-5.3).
+# Validated at start against workflow/schemas/config.schema.yaml, which documents every key.
+seed: 2022
+
+# Each scene is a procedural kind (data_synth.scenes.SCENE_KINDS) with optional parameter
+# overrides, or `path:` to your own equirectangular .exr (RGB, RGBA or Y; half or float).
+scenes:
+  arch:            {kind: arch}
+  sun_sky:         {kind: sun_sky}
+  overcast:        {kind: overcast}
+  studio:          {kind: studio}
+  window_room:     {kind: window_room}
+  warehouse_lamps: {kind: warehouse_lamps}
+  night_city:      {kind: night_city}
+  forest_canopy:   {kind: forest_canopy}
+  # my_probe:      {path: /data/probes/my_probe.exr}
+
+resolution: {width: 1024, height: 512}
+
+# The scalar fed to the GP at each sample direction (paper: linear luminance).
+value: luminance
+
+sampling:
+  n: [500, 1000, 2000, 4000]
+  rotations: 5
+
+learning:
+  kernels: [ks, kp0, kp1, kgd]
+  criteria: [mle, rmse]
+  noise_ratio_bounds: [0.001, 3.0]
+  eval_resolution: {width: 128, height: 64}
+  figure4: {scene: arch, n: 4000, grid: 21}
+
+regression:
+  scene: arch
+  n: 4000
+  image_resolution: {width: 512, height: 256}
+
+sh_study:
+  kernel: kgd
+  hyper: {sg: 1.5}
+  noise_ratio: 0.1
+  lmax: 50
+  reference_samples: 1500000
+  rotations: 30
+  targets: [0.003, 0.007, 0.015]
+  n_min: 100
+  n_max: 8000
+  n_tolerance: 0.02
+  lsq_regularization: 1.0e-4
+  rotation_check: {lmax: [10, 30, 50], n: 2000, rotations: 10}

@@ -1,0 +1,8 @@
+"""data_synth: procedural HDR environment maps and OpenEXR I/O.
+
+- :mod:`data_synth.exr`     read/write/validate equirect OpenEXR maps
+- :mod:`data_synth.scenes`  the procedural scene kinds (``SCENE_KINDS``)
+- :mod:`data_synth.preview` tone-mapped previews and the contact sheet
+"""
+
+__version__ = "0.1.0"

@@ -1,0 +1,168 @@
+"""Isotropic covariance functions on the sphere, on chordal distance ``r = |x - y|``.
+
+All kernels are normalised, ``k(0) = 1`` (the paper's convention: the
+covariance is ``sigma_f^2 k``). With ``D = 3`` (chordal kernels, Section 3.3):
+
+========  ==========================================  =======================
+name      formula                                     hyperparameter
+========  ==========================================  =======================
+``ks``    ``exp(-r^2 / (2 ls^2))``            (eq 2)  ``ls > 0``
+``kp0``   ``(1 - r/ls)_+^2``                  (eq 3)  ``ls > 0`` (support)
+``kp1``   ``(1 - r/ls)_+^4 (4 r/ls + 1)``     (eq 4)  ``ls > 0`` (support)
+``kgd``   ``1 - sg (r/2)^(2 sg - 2)``         (eq 7)  ``1 < sg < 2``
+========  ==========================================  =======================
+
+``ls`` may exceed 1 (the paper's Table 2 learns 1.4 for kp0); past ``ls = 2``
+the support covers the whole sphere. ``kgd`` has no constant mode (its
+Legendre coefficient ``a_0`` is 0, eq 20): it is conditionally positive
+definite, and a GP with it needs the constant mean of eq 11 and
+``noise_ratio > 0`` (or jitter) to be well posed.
+
+Use :func:`make`::
+
+    >>> k = make("kp0", ls=0.4)
+    >>> K = k.gram(X)            # (n, n) from unit vectors
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+__all__ = ["Kernel", "make", "KERNEL_NAMES", "HYPER_NAMES", "DEFAULT_BOUNDS"]
+
+#: name of the single shape hyperparameter of each kernel
+HYPER_NAMES = {"ks": "ls", "kp0": "ls", "kp1": "ls", "kgd": "sg"}
+KERNEL_NAMES = tuple(HYPER_NAMES)
+
+#: search bounds used by the learners (inclusive); chosen wide enough to hold
+#: every value the paper reports (Table 2) with room on both sides.
+DEFAULT_BOUNDS = {
+    "ks": {"ls": (0.005, 4.0)},
+    "kp0": {"ls": (0.02, 4.0)},
+    "kp1": {"ls": (0.02, 4.0)},
+    "kgd": {"sg": (1.01, 1.99)},
+}
+
+# rows of the output built per chunk in Kernel.gram: bounds temporaries to ~64 MB
+_GRAM_CHUNK_ELEMENTS = 8_000_000
+
+
+@dataclass(frozen=True)
+class Kernel:
+    """A normalised isotropic kernel ``k(r)`` on chordal distance.
+
+    Attributes
+    ----------
+    name : str
+        One of ``ks``, ``kp0``, ``kp1``, ``kgd``.
+    hyper : dict
+        ``{"ls": value}`` or ``{"sg": value}``.
+    bounds : dict
+        ``{param: (low, high)}``: the learners' search box.
+    """
+
+    name: str
+    hyper: dict
+    bounds: dict = field(default_factory=dict)
+
+    # ------------------------------------------------------------------ values
+    @property
+    def param(self) -> str:
+        """Name of the shape hyperparameter (``ls`` or ``sg``)."""
+        return HYPER_NAMES[self.name]
+
+    @property
+    def value(self) -> float:
+        """Value of the shape hyperparameter."""
+        return float(self.hyper[self.param])
+
+    @property
+    def support(self) -> float:
+        """Chordal radius beyond which ``k = 0`` (``inf`` when not compact)."""
+        return self.value if self.name in ("kp0", "kp1") else np.inf
+
+    def with_value(self, value: float) -> "Kernel":
+        """The same kernel with its shape hyperparameter set to ``value``."""
+        return make(self.name, bounds=self.bounds, **{self.param: value})
+
+    def __call__(self, r) -> np.ndarray:
+        """``k(r)`` for chordal distances ``r`` (any shape, values in [0, 2])."""
+        r = np.asarray(r, dtype=np.float64)
+        v = self.value
+        if self.name == "ks":
+            return np.exp(-0.5 * (r / v) ** 2)
+        if self.name == "kp0":
+            u = np.maximum(0.0, 1.0 - r / v)
+            return u * u
+        if self.name == "kp1":
+            q = r / v
+            u = np.maximum(0.0, 1.0 - q)
+            u2 = u * u
+            return u2 * u2 * (4.0 * q + 1.0)
+        # kgd: 1 - sg (r/2)^(2 sg - 2); the exponent is in (0, 2), so r = 0 gives 1
+        return 1.0 - v * np.power(0.5 * r, 2.0 * v - 2.0)
+
+    def of_cosine(self, z) -> np.ndarray:
+        """``k_z(z) = k(sqrt(2 - 2 z))``: the kernel as a function of ``x . y`` (eq 18)."""
+        z = np.asarray(z, dtype=np.float64)
+        return self(np.sqrt(np.maximum(0.0, 2.0 - 2.0 * z)))
+
+    def gram(self, X, Y=None) -> np.ndarray:
+        """Kernel matrix ``K_ij = k(|x_i - y_j|)`` from unit vectors ``(n, 3)``, ``(m, 3)``.
+
+        Built in row chunks so that temporaries stay bounded whatever ``n``;
+        with ``Y`` omitted the result is exactly symmetric with unit diagonal.
+        """
+        X = np.asarray(X, dtype=np.float64)
+        same = Y is None
+        Y = X if same else np.asarray(Y, dtype=np.float64)
+        n, m = len(X), len(Y)
+        out = np.empty((n, m))
+        step = max(1, _GRAM_CHUNK_ELEMENTS // max(m, 1))
+        for s in range(0, n, step):
+            g = X[s : s + step] @ Y.T
+            np.multiply(g, -2.0, out=g)
+            g += 2.0
+            np.maximum(g, 0.0, out=g)
+            np.sqrt(g, out=g)
+            out[s : s + step] = self(g)
+        if same:
+            # symmetrise exactly and pin the diagonal (r = 0 there by definition)
+            out = 0.5 * (out + out.T)
+            np.fill_diagonal(out, 1.0)
+        return out
+
+    def __repr__(self) -> str:
+        return f"{self.name}({self.param}={self.value:g})"
+
+
+def make(name: str, bounds: dict | None = None, **hyper) -> Kernel:
+    """Build a kernel by name: ``make("ks", ls=0.2)``, ``make("kgd", sg=1.5)``.
+
+    Raises ``ValueError`` naming the kernel or parameter when ``name`` is
+    unknown, the hyperparameter is missing or extra, or out of range
+    (``ls <= 0``; ``sg`` outside the open interval (1, 2)).
+    """
+    if name not in HYPER_NAMES:
+        raise ValueError(f"unknown kernel {name!r}; expected one of {', '.join(KERNEL_NAMES)}")
+    param = HYPER_NAMES[name]
+    extra = set(hyper) - {param}
+    if extra or param not in hyper:
+        raise ValueError(
+            f"kernel {name!r} takes exactly one hyperparameter {param!r}, got {sorted(hyper)}"
+        )
+    value = hyper[param]
+    try:
+        value = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: {param} must be a number, got {value!r}") from None
+    if not np.isfinite(value):
+        raise ValueError(f"{name}: {param} must be finite, got {value!r}")
+    if param == "ls" and value <= 0.0:
+        raise ValueError(f"{name}: ls must be > 0, got {value!r}")
+    if param == "sg" and not 1.0 < value < 2.0:
+        raise ValueError(f"{name}: sg must lie in the open interval (1, 2), got {value!r}")
+    b = dict(DEFAULT_BOUNDS[name]) if bounds is None else dict(bounds)
+    return Kernel(name=name, hyper={param: value}, bounds=b)

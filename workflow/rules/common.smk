@@ -1,0 +1,83 @@
+# Shared set-up: config validation (defaults filled in), scene specs, target list.
+import hashlib
+import os
+
+from snakemake.utils import min_version, validate
+
+min_version("9.0")
+
+
+validate(config, schema="../schemas/config.schema.yaml", set_default=True)
+
+
+def _check_config(cfg):
+    """Checks JSON Schema cannot express; each error names the key."""
+    errors = []
+    for key in ("resolution",):
+        res = cfg[key]
+        if res["width"] != 2 * res["height"]:
+            errors.append(f"{key}: width must be 2 x height for an equirect map, got {res['width']}x{res['height']}")
+    for name, spec in cfg["scenes"].items():
+        if "path" in spec and not os.path.isfile(spec["path"]):
+            errors.append(f"scenes.{name}.path: no such file {spec['path']!r}")
+        if "kind" in spec:
+            from data_synth.scenes import default_params
+
+            unknown = sorted(set(spec.get("params", {})) - set(default_params(spec["kind"])))
+            if unknown:
+                errors.append(
+                    f"scenes.{name}.params: unknown parameter(s) {unknown} for kind {spec['kind']!r}; "
+                    f"known: {sorted(default_params(spec['kind']))}"
+                )
+    for stage in ("learning", "regression"):
+        sub = cfg[stage].get("figure4", cfg[stage]) if stage == "learning" else cfg[stage]
+        keyname = f"{stage}.figure4" if stage == "learning" else stage
+        if sub.get("n") is not None and sub["n"] not in cfg["sampling"]["n"]:
+            errors.append(f"{keyname}.n: {sub['n']} is not one of sampling.n {cfg['sampling']['n']}")
+        if sub.get("scene") is not None and sub["scene"] not in cfg["scenes"]:
+            errors.append(f"{keyname}.scene: {sub['scene']!r} is not a configured scene")
+    lo, hi = cfg["learning"]["noise_ratio_bounds"]
+    if not lo < hi:
+        errors.append(f"learning.noise_ratio_bounds: lower {lo} must be below upper {hi}")
+    sh = cfg["sh_study"]
+    if not sh["n_min"] < sh["n_max"]:
+        errors.append(f"sh_study.n_min ({sh['n_min']}) must be below sh_study.n_max ({sh['n_max']})")
+    if errors:
+        raise ValueError("invalid configuration:\n  " + "\n  ".join(errors))
+
+
+_check_config(config)
+
+SCENES = list(config["scenes"])
+NS = list(config["sampling"]["n"])
+ROTATIONS = list(range(config["sampling"]["rotations"]))
+
+# Final outputs; every stage's .smk appends its own.
+ALL_TARGETS = []
+
+
+wildcard_constraints:
+    scene="|".join(SCENES),
+    n=r"\d+",
+    r=r"\d+",
+
+
+def scene_spec(scene):
+    """The scene's config entry with its texture seed resolved."""
+    spec = dict(config["scenes"][scene])
+    if "kind" in spec:
+        spec.setdefault("params", {})
+        spec.setdefault("seed", scene_seed(scene))
+    return spec
+
+
+def scene_seed(scene):
+    """Per-scene texture seed: stable function of the master seed and the name."""
+    digest = hashlib.sha256(f"{config['seed']}:{scene}".encode()).hexdigest()
+    return int(digest[:8], 16)
+
+
+def scene_input(wildcards):
+    """A user map is an input of its scene job (so editing the file reruns it)."""
+    spec = config["scenes"][wildcards.scene]
+    return [spec["path"]] if "path" in spec else []

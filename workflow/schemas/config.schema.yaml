@@ -1,0 +1,175 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+title: gp-radiance-s2 workflow configuration
+description: >
+  Configuration of the reproduction of Marques et al. 2022. Every key has a
+  description and a default; `config.yaml` is the paper scale, `config.smoke.yaml`
+  the toy scale CI runs.
+type: object
+additionalProperties: false
+definitions:
+  resolution:
+    type: object
+    additionalProperties: false
+    description: Equirectangular resolution; width must be twice height.
+    properties:
+      width: {type: integer, minimum: 4, multipleOf: 2, description: "Columns (phi)."}
+      height: {type: integer, minimum: 2, description: "Rows (theta)."}
+    required: [width, height]
+  kernel_name:
+    type: string
+    enum: [ks, kp0, kp1, kgd]
+  positive_number:
+    type: number
+    exclusiveMinimum: 0
+properties:
+  seed:
+    type: integer
+    minimum: 0
+    default: 2022
+    description: Master seed; scene textures, rotations and every random draw derive from it.
+  scenes:
+    type: object
+    description: >
+      Scene name -> spec. A spec gives `kind` (a procedural kind of data_synth.scenes)
+      with optional `params` overrides and `seed`, or `path` to a user's own
+      equirectangular OpenEXR map (which then flows through every stage unchanged).
+    minProperties: 1
+    default: {arch: {kind: arch}}
+    propertyNames: {pattern: "^[A-Za-z0-9_-]+$"}
+    additionalProperties:
+      type: object
+      additionalProperties: false
+      properties:
+        kind:
+          type: string
+          enum: [arch, sun_sky, overcast, studio, window_room, warehouse_lamps, night_city, forest_canopy]
+          description: Procedural scene kind.
+        params:
+          type: object
+          default: {}
+          description: Overrides of the kind's default parameters (data_synth.scenes.default_params).
+        seed:
+          type: integer
+          minimum: 0
+          description: Per-scene texture seed (default derived from the master seed and the scene name).
+        path:
+          type: string
+          description: Path to a user's equirectangular .exr (RGB, RGBA or Y; half or float).
+      oneOf:
+        - required: [kind]
+          not: {required: [path]}
+        - required: [path]
+          not: {anyOf: [{required: [kind]}, {required: [params]}]}
+  resolution:
+    $ref: "#/definitions/resolution"
+    default: {width: 1024, height: 512}
+    description: Resolution of the procedural maps (user maps keep their own).
+  value:
+    type: string
+    enum: [luminance]
+    default: luminance
+    description: The scalar fed to the GP at each direction (paper and default - linear luminance Y).
+  sampling:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: Rotated spherical Fibonacci sample sets.
+    properties:
+      n:
+        type: array
+        items: {type: integer, minimum: 1}
+        minItems: 1
+        uniqueItems: true
+        default: [500, 1000, 2000, 4000]
+        description: Sample counts N (paper - 500, 1000, 2000, 4000).
+      rotations:
+        type: integer
+        minimum: 1
+        default: 5
+        description: Uniformly random rotations of the Fibonacci set per N (shared by all scenes).
+  learning:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: Hyperparameter learning (Section 5.1, Table 2).
+    properties:
+      kernels:
+        type: array
+        items: {$ref: "#/definitions/kernel_name"}
+        minItems: 1
+        uniqueItems: true
+        default: [ks, kp0, kp1, kgd]
+        description: Covariance functions studied.
+      criteria:
+        type: array
+        items: {type: string, enum: [mle, rmse]}
+        minItems: 1
+        uniqueItems: true
+        default: [mle, rmse]
+        description: "mle - maximise the profiled likelihood (eq 25); rmse - minimise the image RMSE of eq 13."
+      noise_ratio_bounds:
+        type: array
+        items: {$ref: "#/definitions/positive_number"}
+        minItems: 2
+        maxItems: 2
+        default: [0.001, 3.0]
+        description: Search interval of the noise ratio sigma'_n (log space).
+      eval_resolution:
+        $ref: "#/definitions/resolution"
+        default: {width: 128, height: 64}
+        description: Equirect grid on which the RMSE criterion compares reference and reconstruction.
+      figure4:
+        type: object
+        additionalProperties: false
+        default: {}
+        description: Contour plots of likelihood and RMSE (Figure 4).
+        properties:
+          scene: {type: string, default: arch, description: "Scene shown."}
+          n: {type: integer, minimum: 1, default: 4000, description: "Sample count (must be one of sampling.n)."}
+          grid: {type: integer, minimum: 3, default: 21, description: "Grid points per axis."}
+  regression:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: Regression images with the recommended hyperparameters (Section 5.2, Figure 5).
+    properties:
+      scene: {type: string, default: arch, description: "Scene shown in Figure 5."}
+      n: {type: integer, minimum: 1, default: 4000, description: "Sample count (must be one of sampling.n)."}
+      image_resolution:
+        $ref: "#/definitions/resolution"
+        default: {width: 512, height: 256}
+        description: Resolution of the reconstructed images.
+  sh_study:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: GP versus IPI SH coefficients (Section 5.3, Figure 6).
+    properties:
+      kernel: {$ref: "#/definitions/kernel_name", default: kgd, description: "Kernel of the GP->SH transform."}
+      hyper:
+        type: object
+        default: {sg: 1.5}
+        description: "Kernel hyperparameter ({sg: ...} or {ls: ...})."
+      noise_ratio: {type: number, minimum: 0, default: 0.1, description: "Noise ratio sigma'_n."}
+      lmax: {type: integer, minimum: 1, default: 50, description: "Largest SH degree L."}
+      reference_samples: {type: integer, minimum: 1, default: 1500000, description: "QMC samples of the reference coefficients."}
+      rotations: {type: integer, minimum: 1, default: 30, description: "Rotations about z averaged per n."}
+      targets:
+        type: array
+        items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+        minItems: 1
+        default: [0.003, 0.007, 0.015]
+        description: Target relative errors Er of the GP (eq 39).
+      n_min: {type: integer, minimum: 1, default: 100, description: "Smallest sample count searched."}
+      n_max: {type: integer, minimum: 2, default: 8000, description: "Largest sample count searched."}
+      n_tolerance: {type: number, exclusiveMinimum: 0, default: 0.02, description: "Relative tolerance on n of the adaptive search."}
+      lsq_regularization: {type: number, minimum: 0, default: 1.0e-4, description: "Ridge weight of the least-squares SH fit."}
+      rotation_check:
+        type: object
+        additionalProperties: false
+        default: {}
+        description: Fast rotation (eq 35) versus a reference rotation of the coefficients.
+        properties:
+          lmax: {type: array, items: {type: integer, minimum: 1}, default: [10, 30, 50], description: "Degrees checked."}
+          n: {type: integer, minimum: 1, default: 2000, description: "Sample count."}
+          rotations: {type: integer, minimum: 1, default: 10, description: "Random rotations timed."}

@@ -1,0 +1,8 @@
+"""Contact sheet of every scene's tone-mapped map."""
+from data_synth import exr, preview
+from gpcore.io import script_logging
+
+log = script_logging(snakemake)
+items = [(name, exr.read_rgb(path)) for name, path in zip(snakemake.params.scenes, snakemake.input)]
+preview.contact_sheet(items, snakemake.output[0])
+log.info("contact sheet of %d scenes -> %s", len(items), snakemake.output[0])
