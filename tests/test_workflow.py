@@ -1,0 +1,130 @@
+"""The smoke workflow end to end, in a temporary directory, then a dry run with nothing to do.
+
+Also: bad configuration values fail at start with the key's name, and the lint is clean.
+"""
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+ROOT = Path(__file__).resolve().parent.parent
+SNAKEMAKE = [sys.executable, "-m", "snakemake"]
+pytestmark = pytest.mark.workflow
+
+
+def _run(args, cwd, timeout=1200):
+    return subprocess.run(
+        SNAKEMAKE + ["--snakefile", str(ROOT / "Snakefile")] + args,
+        cwd=cwd, capture_output=True, text=True, timeout=timeout,
+    )
+
+
+@pytest.fixture(scope="module")
+def smoke_dir(tmp_path_factory):
+    work = tmp_path_factory.mktemp("smoke")
+    res = _run(["--configfile", str(ROOT / "config.smoke.yaml"), "--cores", "2", "--directory", str(work)], work)
+    assert res.returncode == 0, res.stderr[-6000:]
+    return work
+
+
+def test_smoke_workflow_produces_outputs(smoke_dir):
+    cfg = yaml.safe_load((ROOT / "config.smoke.yaml").read_text())
+    for scene in cfg["scenes"]:
+        assert (smoke_dir / "resources/scenes" / f"{scene}.exr").stat().st_size > 0
+        assert (smoke_dir / "reports/scenes" / f"{scene}.png").stat().st_size > 0
+        for n in cfg["sampling"]["n"]:
+            for r in range(cfg["sampling"]["rotations"]):
+                assert (smoke_dir / f"results/samples/{scene}/N{n}_r{r}.npz").exists()
+    assert (smoke_dir / "reports/scenes/contact_sheet.png").exists()
+    # every rule left a log and a benchmark file
+    assert list((smoke_dir / "logs").rglob("*.log"))
+    assert list((smoke_dir / "results/benchmarks").rglob("*.tsv"))
+
+
+def test_rerun_has_nothing_to_do(smoke_dir):
+    res = _run(["--configfile", str(ROOT / "config.smoke.yaml"), "--cores", "2", "--dry-run",
+                "--directory", str(smoke_dir)], smoke_dir)
+    assert res.returncode == 0, res.stderr[-3000:]
+    assert "Nothing to be done" in res.stdout + res.stderr
+
+
+def test_changing_one_scene_reruns_only_that_scene(smoke_dir, tmp_path):
+    cfg = yaml.safe_load((ROOT / "config.smoke.yaml").read_text())
+    cfg["scenes"]["studio"]["seed"] = 99  # a texture change of one scene only
+    path = tmp_path / "c.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    dry = _run(["--configfile", str(path), "--cores", "2", "--dry-run", "--directory", str(smoke_dir)], smoke_dir)
+    text = dry.stdout + dry.stderr
+    assert dry.returncode == 0, text[-3000:]
+    assert "scene=studio" in text
+    for other in ("arch", "sun_sky"):
+        assert f"scene={other}" not in text
+
+
+@pytest.mark.parametrize(
+    "patch, key",
+    [
+        ({"sampling": {"n": [0, 100]}}, "sampling"),
+        ({"resolution": {"width": 64, "height": 40}}, "resolution"),
+        ({"scenes": {"x": {"kind": "volcano"}}}, "volcano"),
+        ({"scenes": {"x": {"kind": "studio", "params": {"no_such": 1}}}}, "scenes.x.params"),
+        ({"scenes": {"x": {"path": "/nonexistent/map.exr"}}}, "scenes.x.path"),
+        ({"learning": {"noise_ratio_bounds": [1.0, 0.1]}}, "learning.noise_ratio_bounds"),
+    ],
+)
+def test_bad_config_fails_at_start_naming_the_key(tmp_path, patch, key):
+    cfg = yaml.safe_load((ROOT / "config.smoke.yaml").read_text())
+    for k, v in patch.items():
+        cfg[k] = v
+    path = tmp_path / "bad.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    res = _run(["--configfile", str(path), "--cores", "1", "--dry-run", "--directory", str(tmp_path)], tmp_path)
+    assert res.returncode != 0
+    assert key in res.stdout + res.stderr
+    assert not (tmp_path / "resources").exists()
+
+
+def test_user_exr_flows_like_a_procedural_scene(tmp_path):
+    import numpy as np
+
+    from data_synth import exr
+
+    rgb = np.random.default_rng(0).random((16, 32, 3)).astype(np.float32) + 0.1
+    exr.write_exr(tmp_path / "probe.exr", rgb)
+    cfg = yaml.safe_load((ROOT / "config.smoke.yaml").read_text())
+    cfg["scenes"]["mine"] = {"path": str(tmp_path / "probe.exr")}
+    path = tmp_path / "c.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    res = _run(["--configfile", str(path), "--cores", "2", "--directory", str(tmp_path),
+                "results/samples/mine/N100_r0.npz"], tmp_path)
+    assert res.returncode == 0, res.stderr[-3000:]
+    assert np.array_equal(exr.read_rgb(tmp_path / "resources/scenes/mine.exr"), rgb)
+    data = np.load(tmp_path / "results/samples/mine/N100_r0.npz")
+    assert data["values"].shape == (100,) and np.isfinite(data["values"]).all()
+
+
+def test_bad_user_exr_fails_naming_file_without_output(tmp_path):
+    (tmp_path / "broken.exr").write_bytes(b"\x76\x2f\x31\x01garbage")
+    cfg = yaml.safe_load((ROOT / "config.smoke.yaml").read_text())
+    cfg["scenes"] = {"broken": {"path": str(tmp_path / "broken.exr")}}
+    path = tmp_path / "c.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    res = _run(["--configfile", str(path), "--cores", "1", "--directory", str(tmp_path),
+                "resources/scenes/broken.exr"], tmp_path)
+    assert res.returncode != 0
+    log = (tmp_path / "logs/scene/broken.log").read_text()
+    assert "broken.exr" in log and "not a readable OpenEXR" in log
+    assert not (tmp_path / "resources/scenes/broken.exr").exists()
+
+
+@pytest.mark.skipif(shutil.which("git") is None, reason="needs git")
+def test_lint_is_clean_but_for_conda(tmp_path):
+    res = _run(["--configfile", str(ROOT / "config.smoke.yaml"), "--lint", "--directory", str(tmp_path)], tmp_path)
+    text = res.stdout + res.stderr
+    complaints = [l for l in text.splitlines() if l.strip().startswith(("Lints for rule", "Lints for snakefile"))]
+    bad = [c for c in text.split("Lints for")[1:] if "conda" not in c.split("\n", 2)[1].lower() + c.lower()
+           or any(w in c for w in ("Specify a log", "benchmark", "Absolute path", "Mixed rules", "Path composition"))]
+    assert not bad, text[-4000:]
