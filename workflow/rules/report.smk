@@ -1,0 +1,47 @@
+# Final stage: the claims manifest (every reproduced number or statement of the
+# paper with the published value, ours, a tolerance and a verdict) and the
+# provenance of the run. Each stage writes its own reports/claims_<stage>.csv.
+
+CLAIM_FRAGMENTS = [
+    f
+    for stage, f in (("learning", "reports/claims_learning.csv"), ("sh_study", "reports/claims_sh.csv"))
+    if stage in {r.name.removesuffix(".smk") for r in Path(workflow.basedir, "workflow", "rules").glob("*.smk")}
+]
+
+
+rule claims:
+    input:
+        CLAIM_FRAGMENTS,
+    output:
+        csv="reports/claims.csv",
+        md=report("reports/claims.md", caption="../report/claims.rst", category="Claims"),
+    log:
+        "logs/claims/claims.log",
+    benchmark:
+        "results/benchmarks/claims/claims.tsv"
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=5,
+    script:
+        "../scripts/claims.py"
+
+
+rule provenance:
+    output:
+        "reports/provenance.json",
+    params:
+        config=config,
+    log:
+        "logs/provenance/provenance.log",
+    benchmark:
+        "results/benchmarks/provenance/provenance.tsv"
+    threads: 1
+    resources:
+        mem_mb=300,
+        runtime=5,
+    script:
+        "../scripts/provenance.py"
+
+
+ALL_TARGETS += ["reports/claims.md", "reports/provenance.json"]

@@ -1,0 +1,9 @@
+"""Claims manifest: concatenate each stage's claims fragment, summarise verdicts."""
+from gpcore.io import atomic_write_text, script_logging
+from gpcore.claims import claims_markdown, read_claims
+
+log = script_logging(snakemake)
+claims = read_claims(snakemake.input)
+atomic_write_text(snakemake.output.csv, claims.to_csv(index=False))
+atomic_write_text(snakemake.output.md, claims_markdown(claims))
+log.info("%d claims: %s", len(claims), claims["verdict"].value_counts().to_dict())

@@ -1,0 +1,8 @@
+"""Provenance of the run: git revision, config hash, package versions, BLAS, seeds."""
+from gpcore.io import atomic_write_json, provenance, script_logging
+
+log = script_logging(snakemake)
+info = provenance(dict(snakemake.params.config))
+info["config"] = dict(snakemake.params.config)
+atomic_write_json(snakemake.output[0], info)
+log.info("provenance: revision %s, config %s", info["git_revision"], info["config_hash"])
