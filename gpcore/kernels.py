@@ -14,9 +14,10 @@ name      formula                                     hyperparameter
 
 ``ls`` may exceed 1 (the paper's Table 2 learns 1.4 for kp0); past ``ls = 2``
 the support covers the whole sphere. ``kgd`` has no constant mode (its
-Legendre coefficient ``a_0`` is 0, eq 20): it is conditionally positive
-definite, and a GP with it needs the constant mean of eq 11 and
-``noise_ratio > 0`` (or jitter) to be well posed.
+Legendre coefficient ``a_0`` is 0, eq 20, while every ``a_l``, ``l >= 1``, is
+positive): on a finite point set its Gram matrix is positive definite but
+badly conditioned along the constant vector, so a GP with it needs the
+constant mean of eq 11 and ``noise_ratio > 0`` (or jitter) to be well posed.
 
 Use :func:`make`::
 
@@ -49,7 +50,7 @@ DEFAULT_BOUNDS = {
 _GRAM_CHUNK_ELEMENTS = 8_000_000
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Kernel:
     """A normalised isotropic kernel ``k(r)`` on chordal distance.
 
@@ -67,7 +68,16 @@ class Kernel:
     hyper: dict
     bounds: dict = field(default_factory=dict)
 
-    # ------------------------------------------------------------------ values
+    def __post_init__(self):
+        if self.name not in HYPER_NAMES:
+            raise ValueError(f"unknown kernel {self.name!r}; expected one of {', '.join(KERNEL_NAMES)}")
+
+    def __eq__(self, other) -> bool:
+        return isinstance(other, Kernel) and (self.name, self.value) == (other.name, other.value)
+
+    def __hash__(self) -> int:
+        return hash((self.name, self.value))
+
     @property
     def param(self) -> str:
         """Name of the shape hyperparameter (``ls`` or ``sg``)."""
@@ -154,6 +164,8 @@ def make(name: str, bounds: dict | None = None, **hyper) -> Kernel:
             f"kernel {name!r} takes exactly one hyperparameter {param!r}, got {sorted(hyper)}"
         )
     value = hyper[param]
+    if isinstance(value, bool):
+        raise ValueError(f"{name}: {param} must be a number, got {value!r}")
     try:
         value = float(value)
     except (TypeError, ValueError):

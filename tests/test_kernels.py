@@ -1,0 +1,273 @@
+"""Tests for gpcore.kernels: formulas (eqs 2, 3, 4, 7), Gram matrices, validation."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from gpcore import kernels
+from gpcore.kernels import make
+
+ALL = [("ks", 0.3), ("ks", 1.7), ("kp0", 0.4), ("kp0", 1.4), ("kp0", 2.5),
+       ("kp1", 0.4), ("kp1", 1.2), ("kp1", 3.0), ("kgd", 1.05), ("kgd", 1.5), ("kgd", 1.95)]
+
+
+def build(name, value):
+    return make(name, **{kernels.HYPER_NAMES[name]: value})
+
+
+def unit_vectors(n, seed):
+    v = np.random.default_rng(seed).standard_normal((n, 3))
+    return v / np.linalg.norm(v, axis=1, keepdims=True)
+
+
+def direct_chordal(X, Y):
+    """|x - y| from coordinate differences (not from the dot product)."""
+    return np.sqrt(((X[:, None, :] - Y[None, :, :]) ** 2).sum(axis=-1))
+
+
+# ---------------------------------------------------------------- values
+# hand-computed values: (name, hyper, r, expected)
+HAND = [
+    ("ks", 0.5, 0.5, math.exp(-0.5)),                 # exp(-r^2 / (2 ls^2))
+    ("ks", 1.0, 2.0, math.exp(-2.0)),
+    ("ks", 0.1, 0.3, math.exp(-4.5)),
+    ("kp0", 0.8, 0.2, 0.75 ** 2),                     # (1 - r/ls)^2
+    ("kp0", 0.8, 0.8, 0.0),
+    ("kp0", 0.8, 1.5, 0.0),
+    ("kp0", 4.0, 2.0, 0.25),
+    ("kp1", 0.8, 0.2, 0.75 ** 4 * 2.0),               # (1 - q)^4 (4 q + 1), q = r/ls
+    ("kp1", 2.0, 1.0, 0.5 ** 4 * 3.0),
+    ("kp1", 0.5, 0.7, 0.0),
+    ("kgd", 1.5, 1.0, 1.0 - 1.5 * 0.5),               # 1 - sg (r/2)^(2 sg - 2)
+    ("kgd", 1.25, 2.0, -0.25),
+    ("kgd", 1.75, 1.0, 1.0 - 1.75 * 0.5 ** 1.5),
+]
+
+
+@pytest.mark.parametrize("name, value, r, expected", HAND)
+def test_hand_values(name, value, r, expected):
+    assert build(name, value)(r) == pytest.approx(expected, rel=1e-14, abs=1e-15)
+
+
+def formula(name, v, r):
+    """Independent transcription of eqs 2, 3, 4 (D = 3, j = 2 and 3) and 7."""
+    if name == "ks":
+        return np.exp(-(r ** 2) / (2 * v ** 2))
+    q = r / v
+    if name == "kp0":
+        return np.where(q < 1, (1 - q) ** 2, 0.0)
+    if name == "kp1":
+        return np.where(q < 1, (1 - q) ** 4 * (4 * q + 1), 0.0)
+    return 1 - v * (r / 2) ** (2 * v - 2)
+
+
+@pytest.mark.parametrize("name, value", ALL)
+def test_values_match_formula_on_grid(name, value):
+    r = np.linspace(0.0, 2.0, 401)
+    k = build(name, value)
+    np.testing.assert_allclose(k(r), formula(name, value, r), rtol=1e-13, atol=1e-15)
+    # any shape in, same shape out
+    assert k(r.reshape(1, 401, 1)).shape == (1, 401, 1)
+    assert k(np.float64(0.3)).shape == ()
+
+
+@pytest.mark.parametrize("name, value", ALL)
+def test_unit_at_zero_and_bounded(name, value):
+    k = build(name, value)
+    assert k(0.0) == 1.0
+    r = np.linspace(0.0, 2.0, 1001)
+    v = k(r)
+    assert np.all(np.isfinite(v)) and np.all(v <= 1.0)
+    if name != "kgd":  # kgd goes negative (its mean over the sphere is 0)
+        assert np.all(v >= 0.0)
+
+
+@pytest.mark.parametrize("name", ["kp0", "kp1"])
+@pytest.mark.parametrize("ls", [0.05, 0.4, 1.0, 1.99])
+def test_compact_support(name, ls):
+    k = build(name, ls)
+    assert k.support == ls
+    inside = np.linspace(0.0, ls, 200, endpoint=False)
+    outside = np.linspace(ls, 2.0, 200)
+    assert np.all(k(inside) > 0.0)
+    assert np.all(k(outside) == 0.0)
+    # continuous at the edge
+    assert k(ls * (1 - 1e-9)) < 1e-15
+
+
+@pytest.mark.parametrize("name", ["kp0", "kp1"])
+def test_support_larger_than_sphere(name):
+    k = build(name, 2.5)
+    assert np.all(k(np.linspace(0, 2, 100)) > 0.0)
+
+
+def test_support_infinite_for_global_kernels():
+    assert make("ks", ls=0.2).support == np.inf
+    assert make("kgd", sg=1.5).support == np.inf
+
+
+def test_kp1_smoother_than_kp0_at_origin():
+    """kp0 has a kink at r = 0 (slope -2/ls); kp1 has zero slope there (eqs 3, 4)."""
+    h = 1e-6
+    assert (make("kp0", ls=0.5)(h) - 1) / h == pytest.approx(-4.0, rel=1e-5)
+    assert abs((make("kp1", ls=0.5)(h) - 1) / h) < 1e-4
+
+
+@pytest.mark.parametrize("name, value", ALL)
+def test_of_cosine(name, value):
+    k = build(name, value)
+    z = np.linspace(-1, 1, 301)
+    np.testing.assert_allclose(k.of_cosine(z), k(np.sqrt(2 - 2 * z)), rtol=0, atol=0)
+    # rounding slightly above 1 is clamped, not NaN
+    assert k.of_cosine(1.0 + 1e-15) == 1.0
+
+
+# ----------------------------------------------------------------- gram
+@pytest.mark.parametrize("name, value", ALL)
+def test_gram_matches_direct_distances(name, value):
+    k = build(name, value)
+    X = unit_vectors(60, seed=1)
+    K = k.gram(X)
+    assert K.shape == (60, 60) and K.dtype == np.float64
+    np.testing.assert_array_equal(K, K.T)
+    np.testing.assert_array_equal(np.diag(K), 1.0)
+    expected = formula(name, value, direct_chordal(X, X))
+    np.fill_diagonal(expected, 1.0)
+    # distances from x.y vs from differences differ by rounding; scale-free check
+    np.testing.assert_allclose(K, expected, rtol=0, atol=1e-7)
+
+
+@pytest.mark.parametrize("name, value", [("ks", 0.5), ("kp1", 0.9), ("kgd", 1.5)])
+def test_gram_rectangular(name, value):
+    k = build(name, value)
+    X, Y = unit_vectors(17, seed=2), unit_vectors(5, seed=3)
+    K = k.gram(X, Y)
+    assert K.shape == (17, 5)
+    np.testing.assert_allclose(K, formula(name, value, direct_chordal(X, Y)), rtol=0, atol=1e-7)
+    np.testing.assert_allclose(k.gram(Y, X), K.T, rtol=0, atol=0)
+    assert k.gram(X, Y[:0]).shape == (17, 0)
+    assert k.gram(X[:0]).shape == (0, 0)
+
+
+def test_gram_symmetric_version_agrees_with_two_argument_version():
+    k = make("kp0", ls=0.7)
+    X = unit_vectors(40, seed=4)
+    K1, K2 = k.gram(X), k.gram(X, X)
+    np.testing.assert_allclose(K1, K2, rtol=0, atol=1e-7)  # K2 diagonal may be 1 - O(1e-8)
+
+
+@pytest.mark.parametrize("chunk", [1, 7, 50, 333])
+@pytest.mark.parametrize("name, value", [("ks", 0.3), ("kp0", 0.4), ("kgd", 1.3)])
+def test_gram_chunking_matches_unchunked(monkeypatch, chunk, name, value):
+    """Row chunks reproduce the one-block result.
+
+    Not bit for bit: BLAS picks a different micro-kernel for a short block of
+    rows, so ``x . y`` can move by 1 ulp (measured: 1.1e-16), which moves
+    ``k`` by ~1e-15 here. A misplaced or skipped chunk would be an O(1) error.
+    """
+    k = build(name, value)
+    X, Y = unit_vectors(45, seed=5), unit_vectors(23, seed=6)
+    full, full_xy = k.gram(X), k.gram(X, Y)
+    monkeypatch.setattr(kernels, "_GRAM_CHUNK_ELEMENTS", chunk)
+    K, K_xy = k.gram(X), k.gram(X, Y)
+    np.testing.assert_allclose(K, full, rtol=0, atol=1e-13)
+    np.testing.assert_allclose(K_xy, full_xy, rtol=0, atol=1e-13)
+    np.testing.assert_array_equal(K, K.T)
+    np.testing.assert_array_equal(np.diag(K), 1.0)
+
+
+@pytest.mark.parametrize("name, value", [("ks", 0.4), ("kp0", 0.4), ("kp1", 1.4), ("kgd", 1.5)])
+def test_gram_positive_definite_on_fibonacci(name, value):
+    """All a_l >= 0 (test_spectral) => PSD; kgd is even PD since a_l > 0 for l >= 1."""
+    from gpcore.sphere import fibonacci_sphere
+
+    K = build(name, value).gram(fibonacci_sphere(300))
+    ev = np.linalg.eigvalsh(K)
+    assert ev.min() > -1e-12 * ev.max()
+
+
+# ------------------------------------------------------------- validation
+@pytest.mark.parametrize("name", ["ks", "kp0", "kp1"])
+@pytest.mark.parametrize("ls", [0.0, -0.1, -5.0])
+def test_make_rejects_nonpositive_ls(name, ls):
+    with pytest.raises(ValueError, match="ls"):
+        make(name, ls=ls)
+
+
+@pytest.mark.parametrize("sg", [1.0, 2.0, 0.5, 2.5, -1.5])
+def test_make_rejects_sg_outside_open_interval(sg):
+    with pytest.raises(ValueError, match="sg"):
+        make("kgd", sg=sg)
+
+
+@pytest.mark.parametrize("bad", [float("nan"), float("inf"), -float("inf")])
+@pytest.mark.parametrize("name", ["ks", "kp0", "kp1", "kgd"])
+def test_make_rejects_non_finite(name, bad):
+    param = kernels.HYPER_NAMES[name]
+    with pytest.raises(ValueError, match=param):
+        make(name, **{param: bad})
+
+
+@pytest.mark.parametrize("bad", ["abc", None, [1.0, 2.0]])
+def test_make_rejects_non_numbers(bad):
+    with pytest.raises(ValueError, match="ls"):
+        make("ks", ls=bad)
+
+
+def test_make_rejects_unknown_kernel():
+    with pytest.raises(ValueError, match="unknown kernel 'matern'"):
+        make("matern", ls=0.3)
+
+
+@pytest.mark.parametrize(
+    "name, hyper, word",
+    [("ks", {}, "ls"), ("kgd", {}, "sg"), ("ks", {"sg": 1.5}, "ls"),
+     ("kgd", {"ls": 0.3}, "sg"), ("kp0", {"ls": 0.3, "sg": 1.5}, "ls"),
+     ("kp1", {"ls": 0.3, "noise": 0.1}, "ls")],
+)
+def test_make_rejects_missing_or_extra_hyperparameters(name, hyper, word):
+    with pytest.raises(ValueError, match=word):
+        make(name, **hyper)
+
+
+def test_make_attributes_and_with_value():
+    k = make("kp0", ls=0.4)
+    assert (k.name, k.param, k.value, k.hyper) == ("kp0", "ls", 0.4, {"ls": 0.4})
+    assert k.bounds == kernels.DEFAULT_BOUNDS["kp0"]
+    assert repr(k) == "kp0(ls=0.4)"
+    k2 = k.with_value(1.2)
+    assert (k2.name, k2.value, k2.bounds) == ("kp0", 1.2, k.bounds)
+    assert k.value == 0.4  # frozen: with_value builds a new kernel
+    with pytest.raises(ValueError, match="ls"):
+        k.with_value(-1.0)
+    custom = make("kgd", bounds={"sg": (1.2, 1.8)}, sg=1.5)
+    assert custom.with_value(1.3).bounds == {"sg": (1.2, 1.8)}
+    assert isinstance(make("ks", ls=np.float32(0.5)).value, float)
+
+
+def test_default_bounds_are_valid():
+    for name, b in kernels.DEFAULT_BOUNDS.items():
+        (param, (lo, hi)), = b.items()
+        assert param == kernels.HYPER_NAMES[name] and lo < hi
+        build(name, lo), build(name, hi)  # both ends are legal values
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    name=st.sampled_from(["ks", "kp0", "kp1", "kgd"]),
+    u=st.floats(0.0, 1.0),
+    r=st.floats(0.0, 2.0),
+)
+def test_property_finite_and_at_most_one(name, u, r):
+    (lo, hi), = kernels.DEFAULT_BOUNDS[name].values()
+    k = build(name, lo + u * (hi - lo))
+    v = float(k(r))
+    assert math.isfinite(v) and v <= 1.0
+    if name == "kgd":
+        # the minimum over [0, 2] is at r = 2: 1 - sg > -1
+        assert v >= 1.0 - k.value - 1e-12
+    else:
+        assert v >= 0.0
