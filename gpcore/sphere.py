@@ -32,15 +32,20 @@ __all__ = [
 ]
 
 
-def fibonacci_sphere(n: int) -> np.ndarray:
+def fibonacci_sphere(n: int, start: int = 0, stop: int | None = None) -> np.ndarray:
     """Spherical Fibonacci point set of ``n`` points (Marques et al. 2013).
 
     For ``i = 0 .. n-1``: ``z_i = 1 - (2 i + 1) / n``, ``phi_i = 2 pi frac(i / Phi)``
     with ``Phi`` the golden ratio. Returns an ``(n, 3)`` float64 array of unit
-    vectors; each point carries the solid angle ``4 pi / n``.
+    vectors; each point carries the solid angle ``4 pi / n``. ``start``/``stop``
+    select rows ``start:stop`` of the set without building the rest (for
+    chunked transforms of very large sets).
     """
     n = _positive_int(n, "n")
-    i = np.arange(n, dtype=np.float64)
+    stop = n if stop is None else int(stop)
+    if not 0 <= int(start) <= stop <= n:
+        raise ValueError(f"need 0 <= start <= stop <= n, got start={start}, stop={stop}, n={n}")
+    i = np.arange(int(start), stop, dtype=np.float64)
     z = 1.0 - (2.0 * i + 1.0) / n
     phi = 2.0 * np.pi * np.mod(i / GOLDEN_RATIO, 1.0)
     s = np.sqrt(np.maximum(0.0, 1.0 - z * z))
