@@ -2,7 +2,6 @@
 
 Also: bad configuration values fail at start with the key's name, and the lint is clean.
 """
-import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -120,11 +119,10 @@ def test_bad_user_exr_fails_naming_file_without_output(tmp_path):
     assert not (tmp_path / "resources/scenes/broken.exr").exists()
 
 
-@pytest.mark.skipif(shutil.which("git") is None, reason="needs git")
-def test_lint_is_clean_but_for_conda(tmp_path):
+def test_lint_reports_only_the_conda_note(tmp_path):
     res = _run(["--configfile", str(ROOT / "config.smoke.yaml"), "--lint", "--directory", str(tmp_path)], tmp_path)
     text = res.stdout + res.stderr
-    complaints = [l for l in text.splitlines() if l.strip().startswith(("Lints for rule", "Lints for snakefile"))]
-    bad = [c for c in text.split("Lints for")[1:] if "conda" not in c.split("\n", 2)[1].lower() + c.lower()
-           or any(w in c for w in ("Specify a log", "benchmark", "Absolute path", "Mixed rules", "Path composition"))]
-    assert not bad, text[-4000:]
+    items = [line.strip() for line in text.splitlines() if line.startswith("    * ")]
+    assert items, text[-3000:]  # the conda note is expected for every rule
+    others = [i for i in items if not i.startswith("* Specify a conda environment or container")]
+    assert not others, text[-4000:]

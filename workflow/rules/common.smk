@@ -30,10 +30,13 @@ def _check_config(cfg):
                     f"scenes.{name}.params: unknown parameter(s) {unknown} for kind {spec['kind']!r}; "
                     f"known: {sorted(default_params(spec['kind']))}"
                 )
-    for stage in ("learning", "regression"):
-        sub = cfg[stage].get("figure4", cfg[stage]) if stage == "learning" else cfg[stage]
-        keyname = f"{stage}.figure4" if stage == "learning" else stage
-        if sub.get("n") is not None and sub["n"] not in cfg["sampling"]["n"]:
+    for keyname, sub in (("learning.figure4", cfg["learning"]["figure4"]), ("regression", cfg["regression"])):
+        # null means: arch if configured (the paper's Figures 4 and 5), else the first scene; the largest N
+        if sub.get("scene") is None:
+            sub["scene"] = "arch" if "arch" in cfg["scenes"] else next(iter(cfg["scenes"]))
+        if sub.get("n") is None:
+            sub["n"] = max(cfg["sampling"]["n"])
+        if sub["n"] not in cfg["sampling"]["n"]:
             errors.append(f"{keyname}.n: {sub['n']} is not one of sampling.n {cfg['sampling']['n']}")
         if sub.get("scene") is not None and sub["scene"] not in cfg["scenes"]:
             errors.append(f"{keyname}.scene: {sub['scene']!r} is not a configured scene")

@@ -46,7 +46,6 @@ properties:
           description: Procedural scene kind.
         params:
           type: object
-          default: {}
           description: Overrides of the kind's default parameters (data_synth.scenes.default_params).
         seed:
           type: integer
@@ -124,8 +123,8 @@ properties:
         default: {}
         description: Contour plots of likelihood and RMSE (Figure 4).
         properties:
-          scene: {type: string, default: arch, description: "Scene shown."}
-          n: {type: integer, minimum: 1, default: 4000, description: "Sample count (must be one of sampling.n)."}
+          scene: {type: [string, "null"], default: null, description: "Scene shown (null - arch if configured, else the first scene)."}
+          n: {type: [integer, "null"], minimum: 1, default: null, description: "Sample count, one of sampling.n (null - the largest)."}
           grid: {type: integer, minimum: 3, default: 21, description: "Grid points per axis."}
   regression:
     type: object
@@ -133,8 +132,8 @@ properties:
     default: {}
     description: Regression images with the recommended hyperparameters (Section 5.2, Figure 5).
     properties:
-      scene: {type: string, default: arch, description: "Scene shown in Figure 5."}
-      n: {type: integer, minimum: 1, default: 4000, description: "Sample count (must be one of sampling.n)."}
+      scene: {type: [string, "null"], default: null, description: "Scene shown in Figure 5 (null - arch if configured, else the first scene)."}
+      n: {type: [integer, "null"], minimum: 1, default: null, description: "Sample count, one of sampling.n (null - the largest)."}
       image_resolution:
         $ref: "#/definitions/resolution"
         default: {width: 512, height: 256}
@@ -164,6 +163,12 @@ properties:
       n_max: {type: integer, minimum: 2, default: 8000, description: "Largest sample count searched."}
       n_tolerance: {type: number, exclusiveMinimum: 0, default: 0.02, description: "Relative tolerance on n of the adaptive search."}
       lsq_regularization: {type: number, minimum: 0, default: 1.0e-4, description: "Ridge weight of the least-squares SH fit."}
+      table_degrees:
+        type: array
+        items: {type: integer, minimum: 1}
+        minItems: 1
+        default: [10, 30, 50]
+        description: "Degrees L of the samples_needed table (the paper quotes L = 50; Figure 6 is read at L = 30); degrees above lmax are skipped."
       rotation_check:
         type: object
         additionalProperties: false
