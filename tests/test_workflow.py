@@ -109,6 +109,8 @@ def test_bad_user_exr_fails_naming_file_without_output(tmp_path):
     (tmp_path / "broken.exr").write_bytes(b"\x76\x2f\x31\x01garbage")
     cfg = yaml.safe_load((ROOT / "config.smoke.yaml").read_text())
     cfg["scenes"] = {"broken": {"path": str(tmp_path / "broken.exr")}}
+    cfg["learning"]["figure4"].pop("scene", None)  # default: the first scene
+    cfg["regression"].pop("scene", None)
     path = tmp_path / "c.yaml"
     path.write_text(yaml.safe_dump(cfg))
     res = _run(["--configfile", str(path), "--cores", "1", "--directory", str(tmp_path),
