@@ -5,7 +5,7 @@ from functools import lru_cache
 import numpy as np
 import pytest
 
-from data_synth import noise, scenes
+from data_synth import noise, render, scenes
 from gpcore import equirect, sphere
 
 HIGH_DR = ("sun_sky", "studio", "warehouse_lamps", "night_city")
@@ -198,7 +198,7 @@ def test_disc_splat_coverage_matches_bruteforce():
     h, w = 32, 64
     c = sphere.directions_from_angles(1.1, 2.3)
     r = np.radians(12.0)
-    img = scenes._splat_discs(h, w, c, r, [1.0, 1.0, 1.0])
+    img = render.splat_discs(h, w, c, r, [1.0, 1.0, 1.0])
     ref = _coverage_bruteforce(h, w, c, r)
     assert np.abs(img[..., 0] - ref).max() < 0.05
     omega = equirect.pixel_solid_angles(h, w)
@@ -209,7 +209,7 @@ def test_tiny_disc_stays_in_its_pixel_and_keeps_its_power():
     h, w = 16, 32
     c = sphere.directions_from_angles((5.5 / h) * np.pi, (11.5 / w) * 2 * np.pi)  # centre of pixel (5, 11)
     r = np.radians(0.01)
-    img = scenes._splat_discs(h, w, c, r, [2.0, 2.0, 2.0])
+    img = render.splat_discs(h, w, c, r, [2.0, 2.0, 2.0])
     omega = equirect.pixel_solid_angles(h, w)
     assert np.count_nonzero(img[..., 0]) == 1 and img[5, 11, 0] > 0
     assert img[5, 11, 0] * omega[5, 11] == pytest.approx(2.0 * 2 * np.pi * (1 - np.cos(r)), rel=1e-9)
@@ -217,8 +217,8 @@ def test_tiny_disc_stays_in_its_pixel_and_keeps_its_power():
 
 def test_disc_splat_visibility_mask():
     c = np.array([0.0, 0.0, 1.0])
-    full = scenes._splat_discs(16, 32, c, 0.2, [1.0, 1.0, 1.0])
-    half = scenes._splat_discs(16, 32, c, 0.2, [1.0, 1.0, 1.0], visible=lambda p: p[:, 0] > 0)
+    full = render.splat_discs(16, 32, c, 0.2, [1.0, 1.0, 1.0])
+    half = render.splat_discs(16, 32, c, 0.2, [1.0, 1.0, 1.0], visible=lambda p: p[:, 0] > 0)
     omega = equirect.pixel_solid_angles(16, 32)
     assert (half[..., 0] * omega).sum() == pytest.approx(0.5 * (full[..., 0] * omega).sum(), rel=0.02)
 
@@ -227,10 +227,10 @@ def test_render_field_preserves_integrals():
     """Area averaging from the fine grid keeps int f d omega (z^2 -> 4 pi / 3; a cap -> 2 pi (1 - z0))."""
     h = 16
     omega = equirect.pixel_solid_angles(h, 2 * h)
-    smooth = scenes._render_field(h, 2 * h, lambda d: np.repeat(d[:, 2:3] ** 2, 3, axis=1))
+    smooth = render.render_field(h, 2 * h, lambda d: np.repeat(d[:, 2:3] ** 2, 3, axis=1))
     assert (smooth[..., 0] * omega).sum() == pytest.approx(4 * np.pi / 3, rel=1e-4)
     step = (equirect.pixel_directions(256, 512)[..., 2] > 0.3) * 1.0  # the fine grid, point-sampled
-    edge = scenes._render_field(h, 2 * h, lambda d: np.repeat((d[:, 2:3] > 0.3) * 1.0, 3, axis=1))
+    edge = render.render_field(h, 2 * h, lambda d: np.repeat((d[:, 2:3] > 0.3) * 1.0, 3, axis=1))
     fine = (step * equirect.pixel_solid_angles(256, 512)).sum()
     assert (edge[..., 0] * omega).sum() == pytest.approx(fine, rel=1e-12)  # exact conservation
     assert fine == pytest.approx(2 * np.pi * 0.7, rel=0.01)
@@ -241,15 +241,15 @@ def test_hemisphere_irradiance_analytic():
     def uniform(d):
         return np.ones((len(d), 3))
 
-    np.testing.assert_allclose(scenes._hemisphere_irradiance(uniform), np.pi, rtol=1e-12)
-    e = scenes._hemisphere_irradiance(scenes._overcast_sky(1.0))
+    np.testing.assert_allclose(render.hemisphere_irradiance(uniform), np.pi, rtol=1e-12)
+    e = render.hemisphere_irradiance(render.overcast_sky(1.0))
     assert equirect.luminance(e) == pytest.approx(7 * np.pi / 9, rel=1e-3)  # int (1 + 2 cos)/3 cos d omega
 
 
 def test_lights_irradiance_inverse_square_and_cosines():
     p = np.array([[0.0, 0.0, 0.0], [3.0, 0.0, 0.0]])
     n = np.array([[0.0, 0.0, 1.0], [0.0, 0.0, 1.0]])
-    e = scenes._lights_irradiance(p, n, [[0.0, 0.0, 4.0]], [0.0, 0.0, -1.0], [2.0, 2.0, 2.0])
+    e = render.lights_irradiance(p, n, [[0.0, 0.0, 4.0]], [0.0, 0.0, -1.0], [2.0, 2.0, 2.0])
     assert e[0, 0] == pytest.approx(2.0 / 16)
     assert e[1, 0] == pytest.approx(2.0 * 0.8 * 0.8 / 25)  # I cos cos / d^2 with cos = 4/5, d = 5
 
@@ -257,7 +257,7 @@ def test_lights_irradiance_inverse_square_and_cosines():
 def test_spectral_rgb_on_the_planckian_locus():
     """Chromaticity of a 2856 K black body is CIE illuminant A (0.4476, 0.4074); 5000 K and
     6500 K black bodies sit at (0.3451, 0.3516) and (0.3135, 0.3236)."""
-    to_xyz = np.linalg.inv(scenes._XYZ_TO_RGB)
+    to_xyz = np.linalg.inv(render.XYZ_TO_RGB)
     for kelvin, xy in ((2856, (0.4476, 0.4074)), (5000, (0.3451, 0.3516)), (6500, (0.3135, 0.3236))):
         rgb = scenes.spectral_rgb(kelvin)
         assert equirect.luminance(rgb) == pytest.approx(1.0)

@@ -1,0 +1,409 @@
+"""Shared rendering helpers of the procedural scenes (:mod:`data_synth.scenes`).
+
+Maps are ``(height, width, 3)`` equirectangular arrays of linear RGB radiance
+in the convention of :mod:`gpcore.sphere` (+z up, row 0 at the zenith,
+``phi`` from +x toward +y). How a map is made:
+
+* extended content (sky, ground, walls, softboxes) is a *field* ``f(d)`` of
+  the direction, evaluated by :func:`render_field` on a grid at least
+  ``MIN_ROWS`` rows high and area-averaged down, so hard edges (horizon,
+  window frames, arch, softbox borders) are anti-aliased at small sizes;
+* small sources (sun, lamps, stars, spot) are discs added by
+  :func:`splat_discs` with their exact pixel coverage, so a source's power
+  ``sum_pixels L * Omega_pixel = L_disc * 2 pi (1 - cos r)`` does not depend
+  on the resolution and sub-pixel sources neither vanish nor alias;
+* radiance of diffuse surfaces is ``rho / pi * E`` with ``E`` from the
+  sources of the scene (:func:`lights_irradiance`, :meth:`Room.sunlit`,
+  :func:`hemisphere_irradiance`), so source/surface ratios are physical;
+* colours come from spectra: :func:`spectral_rgb` (black body, optionally
+  tilted by ``lambda^-p`` as for Rayleigh-scattered skylight).
+
+Building blocks shared by several kinds: the CIE clear and overcast skies
+(:func:`clear_sky`, :func:`overcast_sky`), the :class:`Sun` disc, a sky over
+textured ground and hills (:class:`Landscape`), and box-shaped interiors
+(:class:`Room`, :func:`tile_pattern`, :func:`interior`, :func:`room_with_view`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from gpcore.equirect import luminance, pixel_directions, pixel_solid_angles
+from gpcore.sphere import GOLDEN_RATIO, angles_from_directions, directions_from_angles, rotation_about_z
+
+from .noise import FractalNoise
+
+__all__ = ["MIN_ROWS", "DEG", "XYZ_TO_RGB", "spectral_rgb", "lerp", "render_field", "splat_discs", "tangent_basis",
+           "direction", "cap_solid_angle", "cap_radius", "lights_irradiance", "hemisphere_irradiance", "Sun",
+           "clear_sky", "overcast_sky", "Landscape", "tile_pattern", "Room", "interior", "room_with_view"]
+
+MIN_ROWS = 256  # extended content is rendered on at least this many rows, then area-averaged
+DEG = np.pi / 180.0
+
+
+# ----------------------------------------------------------------------------- colour
+
+
+def _cmf(lam: np.ndarray) -> np.ndarray:
+    """CIE 1931 2-degree colour matching functions, multi-lobe Gaussian fit of
+    Wyman, Sloan & Shirley (JCGT 2013); ``lam`` in nm, returns ``(len, 3)``."""
+
+    def g(mu, s1, s2):
+        return np.exp(-0.5 * ((lam - mu) / np.where(lam < mu, s1, s2)) ** 2)
+
+    x = 1.056 * g(599.8, 37.9, 31.0) + 0.362 * g(442.0, 16.0, 26.7) - 0.065 * g(501.1, 20.4, 26.2)
+    y = 0.821 * g(568.8, 46.9, 40.5) + 0.286 * g(530.9, 16.3, 31.1)
+    z = 1.217 * g(437.0, 11.8, 36.0) + 0.681 * g(459.0, 26.0, 13.8)
+    return np.stack([x, y, z], axis=-1)
+
+
+XYZ_TO_RGB = np.array(  # linear sRGB / Rec. 709 primaries, D65 white
+    [[3.2404542, -1.5371385, -0.4985314], [-0.9692660, 1.8760108, 0.0415560], [0.0556434, -0.2040259, 1.0572252]]
+)
+
+
+def spectral_rgb(kelvin: float, tilt: float = 0.0) -> np.ndarray:
+    """Linear sRGB of the spectrum ``B(lambda, T) (lambda / 550 nm)^-tilt``, scaled to luminance 1.
+
+    ``B`` is Planck's law ``lambda^-5 / (exp(c2 / (lambda T)) - 1)``,
+    ``c2 = 1.4388e-2 m K``, integrated against the CIE 1931 matching functions
+    over 380..780 nm, then ``XYZ -> RGB`` (D65) with negatives clipped.
+    ``tilt = 4`` is Rayleigh scattering (clear zenith sky from a 5800 K sun).
+    """
+    lam = np.linspace(380.0, 780.0, 201)
+    spd = lam**-5.0 / np.expm1(1.4388e7 / (lam * float(kelvin))) * (lam / 550.0) ** -float(tilt)
+    rgb = np.maximum(XYZ_TO_RGB @ (spd @ _cmf(lam)), 0.0)
+    return rgb / luminance(rgb)
+
+
+def lerp(a, b, t):
+    """Linear blend ``a (1 - t) + b t``; ``t`` (any shape) gets a trailing axis to broadcast over RGB."""
+    t = np.asarray(t, dtype=np.float64)[..., None]
+    return np.asarray(a) * (1.0 - t) + np.asarray(b) * t
+
+
+# ----------------------------------------------------------------------------- rendering
+
+
+def render_field(height: int, width: int, field) -> np.ndarray:
+    """Evaluate ``field((n, 3) directions) -> (n, 3)`` and area-average it to ``(height, width, 3)``.
+
+    The field is sampled at pixel centres of a grid ``s`` times finer,
+    ``s = ceil(MIN_ROWS / height)``; the coarse pixel is the solid-angle
+    weighted mean of its ``s x s`` sub-pixels (exact nesting of the grids).
+    """
+    s = max(1, -(-MIN_ROWS // height))
+    hs, ws = height * s, width * s
+    val = field(pixel_directions(hs, ws).reshape(-1, 3)).reshape(hs, ws, 3)
+    if s == 1:
+        return val
+    wrow = pixel_solid_angles(hs, 1)[:, 0]
+    val = (val * wrow[:, None, None]).reshape(height, s, width, s, 3).sum(axis=(1, 3))
+    return val / (wrow.reshape(height, s).sum(axis=1) * s)[:, None, None]
+
+
+def splat_discs(height, width, centres, radii, radiance, visible=None) -> np.ndarray:
+    """Uniform discs (spherical caps) by their pixel coverage, as a ``(height, width, 3)`` map.
+
+    Disc ``k`` (unit centre ``c_k``, angular radius ``r_k``, RGB radiance
+    ``L_k``) is represented by ``M_k`` points of a spherical Fibonacci spiral
+    in its cap, each carrying ``Omega_k / M_k`` with
+    ``Omega_k = 2 pi (1 - cos r_k)``; pixel ``p`` receives
+    ``L_k * (weight of the points in p) / Omega_p``. ``M_k`` gives about 64
+    points per pixel the disc covers (at least 16). The total power
+    ``sum_p value_p Omega_p = sum_k L_k Omega_k`` is exact at any resolution.
+    ``visible(points (m, 3)) -> bool`` masks occluded parts (e.g. the arch).
+    """
+    out = np.zeros((height * width, 3))
+    centres = np.atleast_2d(np.asarray(centres, dtype=np.float64))
+    if len(centres) == 0:
+        return out.reshape(height, width, 3)
+    radii = np.broadcast_to(np.asarray(radii, dtype=np.float64), len(centres))
+    radiance = np.broadcast_to(np.asarray(radiance, dtype=np.float64), (len(centres), 3))
+    omega = cap_solid_angle(radii)
+    theta_c, _ = angles_from_directions(centres)
+    pix = (np.pi / height) * (2.0 * np.pi / width) * np.maximum(np.sin(theta_c), np.pi / height)
+    m_pts = np.clip(np.ceil(64.0 * omega / pix), 16, 65536).astype(np.int64)
+    area = pixel_solid_angles(height, width).ravel()
+    for m in np.unique(m_pts):
+        sel = m_pts == m
+        c, r = centres[sel], radii[sel]
+        j = np.arange(m) + 0.5
+        one_minus_cos = np.outer(2.0 * np.sin(r / 2.0) ** 2, j / m)  # (k, m): equal-area rings
+        cos_a, sin_a = 1.0 - one_minus_cos, np.sqrt(one_minus_cos * (2.0 - one_minus_cos))
+        beta = 2.0 * np.pi * np.mod(j / GOLDEN_RATIO, 1.0)
+        u, v = tangent_basis(c)
+        pts = (
+            sin_a[..., None] * (np.cos(beta)[None, :, None] * u[:, None] + np.sin(beta)[None, :, None] * v[:, None])
+            + cos_a[..., None] * c[:, None]
+        ).reshape(-1, 3)
+        wgt = np.repeat(omega[sel] / m, m)
+        if visible is not None:
+            wgt = wgt * visible(pts)
+        theta, phi = angles_from_directions(pts)
+        row = np.minimum((theta * (height / np.pi)).astype(np.int64), height - 1)
+        col = (phi * (width / (2.0 * np.pi))).astype(np.int64) % width
+        flat = row * width + col
+        rad = np.repeat(radiance[sel], m, axis=0)
+        for ch in range(3):
+            out[:, ch] += np.bincount(flat, weights=wgt * rad[:, ch], minlength=height * width)
+    return (out / area[:, None]).reshape(height, width, 3)
+
+
+def tangent_basis(n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Two unit vectors ``u, v`` with ``(u, v, n)`` orthonormal; ``u`` horizontal unless ``n`` is vertical."""
+    n = np.atleast_2d(n)
+    ref = np.where(np.abs(n[:, 2:3]) > 0.999, [[1.0, 0.0, 0.0]], [[0.0, 0.0, 1.0]])
+    u = np.cross(ref, n)
+    u /= np.linalg.norm(u, axis=1, keepdims=True)
+    return u, np.cross(n, u)
+
+
+def direction(elevation_deg, azimuth_deg) -> np.ndarray:
+    """Unit vector at ``elevation`` above the horizon and azimuth ``phi`` (degrees)."""
+    return directions_from_angles((90.0 - np.asarray(elevation_deg)) * DEG, np.asarray(azimuth_deg) * DEG)
+
+
+def cap_solid_angle(radius) -> np.ndarray:
+    """``Omega = 2 pi (1 - cos r) = 4 pi sin^2(r / 2)`` (the second form keeps tiny caps accurate)."""
+    return 4.0 * np.pi * np.sin(np.asarray(radius) / 2.0) ** 2
+
+
+def cap_radius(solid_angle) -> np.ndarray:
+    """Angular radius of the spherical cap of solid angle ``Omega`` (inverse of :func:`cap_solid_angle`)."""
+    return 2.0 * np.arcsin(np.sqrt(np.asarray(solid_angle) / (4.0 * np.pi)))
+
+
+# ----------------------------------------------------------------------------- light transport
+
+
+def lights_irradiance(p, n, pos, axis, intensity, exponent=1.0, size2=0.0) -> np.ndarray:
+    """Irradiance at points ``p`` (normals ``n``) from small emitters.
+
+    ``E(p) = sum_k I_k max(0, -a_k.l)^m max(0, n.l) / (|x_k - p|^2 + s_k)``,
+    ``l = (x_k - p) / |x_k - p|``, for emitters at ``x_k`` with axis ``a_k``
+    and on-axis RGB intensity ``I_k``; ``m = 1`` is a Lambertian panel,
+    ``m = 0`` an isotropic bulb, ``s_k`` (about area / pi) regularises the
+    near field of an extended source.
+    """
+    e = np.zeros(p.shape[:-1] + (3,))
+    pos = np.atleast_2d(pos)
+    axis = np.broadcast_to(axis, pos.shape)
+    intensity = np.broadcast_to(intensity, pos.shape)
+    size2 = np.broadcast_to(size2, len(pos))
+    for x, a, i, s2 in zip(pos, axis, intensity, size2):
+        dl = x - p
+        d2 = np.einsum("...i,...i->...", dl, dl)
+        l = dl / np.sqrt(d2)[..., None]
+        lam = np.maximum(0.0, -(l @ a)) ** exponent * np.maximum(0.0, np.einsum("...i,...i->...", n, l))
+        e += (lam / (d2 + s2))[..., None] * i
+    return e
+
+
+def hemisphere_irradiance(radiance, rows: int = 48) -> np.ndarray:
+    """RGB irradiance ``int_{z>0} L(d) cos(theta) d omega`` on a horizontal surface (midpoint rule)."""
+    z = (np.arange(rows) + 0.5) / rows  # uniform in cos(theta): d omega = dz dphi
+    phi = (np.arange(2 * rows) + 0.5) * (np.pi / rows)
+    zz, pp = np.meshgrid(z, phi, indexing="ij")
+    d = directions_from_angles(np.arccos(zz), pp).reshape(-1, 3)
+    return (radiance(d) * d[:, 2:3]).sum(axis=0) * (1.0 / rows) * (np.pi / rows)
+
+
+class Sun:
+    """Sun disc: direction from elevation/azimuth, radiance ``ratio * L_zenith``,
+    colour of a 5800 K black body reddened toward the horizon."""
+
+    def __init__(self, p: dict, zenith_luminance: float):
+        self.direction = direction(p["sun_elevation_deg"], p["sun_azimuth_deg"])
+        self.radius = p["sun_radius_deg"] * DEG
+        kelvin = 5800.0 - 3000.0 * np.exp(-p["sun_elevation_deg"] / 8.0)
+        self.radiance = p["sun_to_sky"] * zenith_luminance * spectral_rgb(kelvin)
+        self.omega = cap_solid_angle(self.radius)
+
+    def irradiance(self, normal) -> np.ndarray:
+        """``E = L_sun Omega_sun max(0, n.s)`` (RGB)."""
+        return self.radiance * self.omega * np.maximum(0.0, np.asarray(normal) @ self.direction)[..., None]
+
+    def splat(self, height, width, visible=None):
+        return splat_discs(height, width, self.direction, self.radius, self.radiance, visible)
+
+
+# ----------------------------------------------------------------------------- skies and landscape
+
+
+def clear_sky(sun_dir, zenith_luminance):
+    """CIE standard clear sky (Kittler): ``L/L_z = f(g) phi(t) / (f(t_s) phi(0))``,
+    ``f(g) = 0.91 + 10 exp(-3 g) + 0.45 cos^2 g``, ``phi(t) = 1 - exp(-0.32 / cos t)``,
+    ``g`` the angle to the sun, ``t`` the zenith angle. Colour: Rayleigh blue at
+    the zenith, paler at the horizon, sun-white in the aureole."""
+    ts = np.arccos(sun_dir[2])
+    norm = zenith_luminance / ((0.91 + 10.0 * np.exp(-3.0 * ts) + 0.45 * np.cos(ts) ** 2) * (1.0 - np.exp(-0.32)))
+    c_zen, c_hor, c_sun = spectral_rgb(5800.0, 4.0), spectral_rgb(5800.0, 1.5), spectral_rgb(5800.0)
+
+    def sky(d):
+        cz = np.maximum(d[:, 2], 1e-3)
+        cg = np.clip(d @ sun_dir, -1.0, 1.0)
+        aureole = 10.0 * np.exp(-3.0 * np.arccos(cg))
+        f = 0.91 + aureole + 0.45 * cg**2
+        lum = norm * f * (1.0 - np.exp(-0.32 / cz))
+        col = lerp(lerp(c_zen, c_hor, np.exp(-3.0 * cz)), c_sun, aureole / f)
+        return lum[:, None] * col
+
+    return sky
+
+
+def overcast_sky(zenith_luminance):
+    """CIE standard overcast sky (Moon & Spencer): ``L = L_z (1 + 2 cos t) / 3``, neutral 6500 K grey."""
+    col = spectral_rgb(6500.0, 0.3)
+
+    def sky(d):
+        return (zenith_luminance * (1.0 + 2.0 * np.maximum(d[:, 2], 0.0)) / 3.0)[:, None] * col
+
+    return sky
+
+
+class Landscape:
+    """Sky over a textured ground plane (eye ``eye_height`` m above it) with distant hills.
+
+    Ground radiance ``rho(x) E / pi``, ``E`` the sky (+ sun) irradiance on the
+    horizontal; ``rho`` mixes grass and soil by fractal noise on the ground
+    plane; with distance ``t`` it fades to the horizon sky as ``exp(-t / 3 km)``.
+    Hills: a silhouette ``h(phi) = hills_deg * max(0, 0.5 + 1.5 F(cos phi, sin phi, 0))``.
+    """
+
+    def __init__(self, rng, sky, albedo, sun=None, hills_deg=0.0, eye_height=1.7):
+        self.sky, self.eye = sky, eye_height
+        e = hemisphere_irradiance(sky) + (0.0 if sun is None else sun.irradiance([0.0, 0.0, 1.0]))
+        grass, soil = np.array([0.5, 1.1, 0.25]), np.array([1.3, 0.95, 0.7])
+        self.grass, self.soil = (albedo * c / luminance(c) * e / np.pi for c in (grass, soil))
+        self.hill = 0.5 * albedo * grass / luminance(grass) * e / np.pi
+        self.hills_deg = hills_deg
+        self.tex = FractalNoise(rng, frequency=1.0, octaves=6)
+        self.ridge = FractalNoise(rng, frequency=1.5, octaves=5)
+
+    def horizon(self, d) -> np.ndarray:
+        """Elevation (radians) of the hill silhouette in the azimuth of ``d``."""
+        _, phi = angles_from_directions(d)
+        ring = np.stack([np.cos(phi), np.sin(phi), np.zeros_like(phi)], axis=-1)
+        return self.hills_deg * DEG * np.maximum(0.0, 0.5 + 1.5 * self.ridge(ring))
+
+    def __call__(self, d):
+        out = np.empty_like(d)
+        elev = np.arcsin(np.clip(d[:, 2], -1.0, 1.0))
+        sky = elev > self.horizon(d)
+        out[sky] = self.sky(d[sky])
+        flat = d * [1.0, 1.0, 0.0]
+        flat /= np.maximum(np.linalg.norm(flat, axis=1, keepdims=True), 1e-12)
+        haze = self.sky(flat)
+        hill = ~sky & (elev >= 0)
+        out[hill] = lerp(self.hill, haze[hill], 0.6)
+        g = elev < 0
+        t = np.minimum(self.eye / np.maximum(-d[g, 2], 1e-9), 1e5)
+        q = self.tex.uniform(d[g] * t[:, None])
+        fade = np.exp(-t / 3000.0)
+        soil = np.clip((q - 0.8) / 0.1, 0.0, 1.0)  # bare patches on ~15% of the ground
+        out[g] = lerp(haze[g], lerp(self.grass, self.soil, soil) * (0.7 + 0.6 * q[:, None]), fade)
+        return out
+
+
+# ----------------------------------------------------------------------------- rooms
+
+
+def tile_pattern(u, v, size_u, size_v, joint, noise, stagger=0.5):
+    """Albedo factor of a tiled surface: per-tile value in ``[0.7, 1.3]``, joints 0.45.
+
+    Rows of height ``size_v``; odd rows shifted by ``stagger`` tile. The
+    per-tile value is the value noise at the tile's integer index (its
+    lattice value), so it is constant over a tile.
+    """
+    rv = v / size_v
+    row = np.floor(rv)
+    ru = u / size_u + stagger * np.mod(row, 2.0)
+    col = np.floor(ru)
+    fu, fv = (ru - col) * size_u, (rv - row) * size_v
+    joint_mask = (np.minimum(fu, size_u - fu) < joint / 2) | (np.minimum(fv, size_v - fv) < joint / 2)
+    val = 1.0 + 0.3 * noise(np.stack([col, row, np.zeros_like(row) + 7.0], axis=-1))
+    return np.where(joint_mask, 0.45, val)
+
+
+class Room:
+    """Axis-aligned box ``lo <= x <= hi`` around the viewer at the origin.
+
+    Coordinates are the room's own: its ``+x`` axis points to world azimuth
+    ``yaw_deg``. Faces: 0 ``-x``, 1 ``+x``, 2 ``-y``, 3 ``+y``, 4 floor, 5
+    ceiling. An ``opening(u, v) -> bool`` (``u = y``, ``v = z`` on the ``+x``
+    wall) is a hole through which the outside (at infinity) is seen and the
+    sun enters. Light positions given to :func:`interior` are room coordinates.
+    """
+
+    def __init__(self, lo, hi, opening=None, yaw_deg=0.0):
+        self.lo, self.hi = np.asarray(lo, dtype=np.float64), np.asarray(hi, dtype=np.float64)
+        self.opening = opening
+        self.to_room = rotation_about_z(-yaw_deg * DEG)
+
+    def hit(self, d):
+        """Hit point ``p``, face index and inward normal (room coordinates) of world rays ``d``."""
+        d = d @ self.to_room.T
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = np.where(d > 0, self.hi / d, np.where(d < 0, self.lo / d, np.inf))
+        axis = np.argmin(t, axis=-1)
+        tmin = np.take_along_axis(t, axis[:, None], -1)
+        sign = np.sign(np.take_along_axis(d, axis[:, None], -1))
+        normal = np.zeros_like(d)
+        np.put_along_axis(normal, axis[:, None], -sign, -1)
+        return d * tmin, 2 * axis + (sign[:, 0] > 0), normal
+
+    def uv(self, p, face):
+        """Surface coordinates: (horizontal, z) on walls, (x, y) on floor and ceiling."""
+        u = np.where(face < 2, p[:, 1], p[:, 0])
+        v = np.where(face < 4, p[:, 2], p[:, 1])
+        return u, v
+
+    def outside(self, d):
+        """True where the ray ``d`` leaves through the opening."""
+        p, face, _ = self.hit(d)
+        return (face == 1) & self.opening(p[:, 1], p[:, 2])
+
+    def sunlit(self, p, n, s):
+        """``max(0, n.s)`` where the ray from ``p`` toward the (world) sun ``s`` passes the opening, else 0."""
+        s = self.to_room @ s
+        if s[0] <= 0:
+            return np.zeros(len(p))
+        q = p + ((self.hi[0] - p[:, 0]) / s[0])[:, None] * s
+        return np.maximum(0.0, n @ s) * self.opening(q[:, 1], q[:, 2])
+
+
+def interior(room, d, albedo, sun, sources, ambient):
+    """Radiance ``rho / pi (E_sources + E_ambient + E_sun * sunlit)`` of the room surfaces seen along ``d``.
+
+    ``albedo(p, face) -> (n, 3)`` reflectance; ``sources`` a list of
+    :func:`lights_irradiance` argument tuples ``(pos, axis, intensity, m, s2)``.
+    """
+    p, face, n = room.hit(d)
+    e = np.broadcast_to(ambient, p.shape).copy()
+    for src in sources:
+        e += lights_irradiance(p, n, *src)
+    if sun is not None:
+        e += room.sunlit(p, n, sun.direction)[:, None] * sun.radiance * sun.omega
+    return albedo(p, face) * e / np.pi
+
+
+def room_with_view(h, w, room, land, sun, albedo, openings, ambient):
+    """Render a room whose ``+x``-wall opening shows ``land`` and lets the sun in (arch, window_room).
+
+    Each opening ``(u, v, area)`` (centre on the wall, m^2) lights the room as
+    a Lambertian panel of the outside's mean radiance ``E_sky / pi``; add an
+    ``ambient`` fraction of that for inter-reflections, the sunlit patches, and
+    the sun disc where it is seen through the opening.
+    """
+    mean_out = hemisphere_irradiance(land.sky) / np.pi
+    sources = [([room.hi[0], u, v], [-1.0, 0.0, 0.0], mean_out * a, 1.0, a / np.pi) for u, v, a in openings]
+
+    def field(d):
+        out = np.empty_like(d)
+        o = room.outside(d)
+        out[o] = land(d[o])
+        out[~o] = interior(room, d[~o], albedo, sun, sources, ambient * mean_out)
+        return out
+
+    return render_field(h, w, field) + sun.splat(h, w, room.outside)
