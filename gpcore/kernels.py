@@ -31,6 +31,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .sphere import chordal_distances
+
 __all__ = ["Kernel", "make", "KERNEL_NAMES", "HYPER_NAMES", "DEFAULT_BOUNDS"]
 
 #: name of the single shape hyperparameter of each kernel
@@ -46,8 +48,13 @@ DEFAULT_BOUNDS = {
     "kgd": {"sg": (1.01, 1.99)},
 }
 
-# rows of the output built per chunk in Kernel.gram: bounds temporaries to ~64 MB
-_GRAM_CHUNK_ELEMENTS = 8_000_000
+# rows of the output built per chunk in Kernel.gram: bounds temporaries to ~4 MB
+_GRAM_CHUNK_ELEMENTS = 500_000
+
+# kernel values below this in magnitude are returned as 0 (see Kernel.__call__)
+_TINY = 1e-150
+# exp(-346) < 1e-150: ks exponents beyond this give 0 without calling exp
+_KS_MAX_EXPONENT = 346.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -98,21 +105,35 @@ class Kernel:
         return make(self.name, bounds=self.bounds, **{self.param: value})
 
     def __call__(self, r) -> np.ndarray:
-        """``k(r)`` for chordal distances ``r`` (any shape, values in [0, 2])."""
+        """``k(r)`` for chordal distances ``r`` (any shape, values in [0, 2]).
+
+        Values below ``1e-150`` in magnitude are returned as 0: next to
+        ``k(0) = 1`` they change nothing in float64, but left in ``K`` their
+        products underflow to subnormal numbers inside the Cholesky
+        factorisation, which is then several times slower (ks with
+        ``ls = 0.04``, eq 36 at n = 4000, has 30% of its entries there).
+        """
         r = np.asarray(r, dtype=np.float64)
         v = self.value
         if self.name == "ks":
-            return np.exp(-0.5 * (r / v) ** 2)
+            q = 0.5 * (r / v) ** 2
+            # exp's slow path for underflowing arguments is avoided: far values are 0
+            out = np.asarray(np.exp(-np.minimum(q, _KS_MAX_EXPONENT)))
+            return _flush(out, q > _KS_MAX_EXPONENT)
         if self.name == "kp0":
             u = np.maximum(0.0, 1.0 - r / v)
-            return u * u
-        if self.name == "kp1":
+            out = u * u
+        elif self.name == "kp1":
             q = r / v
             u = np.maximum(0.0, 1.0 - q)
             u2 = u * u
-            return u2 * u2 * (4.0 * q + 1.0)
-        # kgd: 1 - sg (r/2)^(2 sg - 2); the exponent is in (0, 2), so r = 0 gives 1
-        return 1.0 - v * np.power(0.5 * r, 2.0 * v - 2.0)
+            # (1-q)^4 (4q+1) <= 1 exactly; rounding can exceed 1 by an ulp near q = 0
+            out = np.minimum(u2 * u2 * (4.0 * q + 1.0), 1.0)
+        else:
+            # kgd: 1 - sg (r/2)^(2 sg - 2); the exponent is in (0, 2), so r = 0 gives 1
+            out = 1.0 - v * np.power(0.5 * r, 2.0 * v - 2.0)
+        out = np.asarray(out)
+        return _flush(out, np.abs(out) < _TINY)
 
     def of_cosine(self, z) -> np.ndarray:
         """``k_z(z) = k(sqrt(2 - 2 z))``: the kernel as a function of ``x . y`` (eq 18)."""
@@ -122,7 +143,8 @@ class Kernel:
     def gram(self, X, Y=None) -> np.ndarray:
         """Kernel matrix ``K_ij = k(|x_i - y_j|)`` from unit vectors ``(n, 3)``, ``(m, 3)``.
 
-        Built in row chunks so that temporaries stay bounded whatever ``n``;
+        Distances as :func:`gpcore.sphere.chordal_distances` (exact near 0),
+        built in row chunks so that temporaries stay bounded whatever ``n``;
         with ``Y`` omitted the result is exactly symmetric with unit diagonal.
         """
         X = np.asarray(X, dtype=np.float64)
@@ -132,12 +154,7 @@ class Kernel:
         out = np.empty((n, m))
         step = max(1, _GRAM_CHUNK_ELEMENTS // max(m, 1))
         for s in range(0, n, step):
-            g = X[s : s + step] @ Y.T
-            np.multiply(g, -2.0, out=g)
-            g += 2.0
-            np.maximum(g, 0.0, out=g)
-            np.sqrt(g, out=g)
-            out[s : s + step] = self(g)
+            out[s : s + step] = self(chordal_distances(X[s : s + step], Y))
         if same:
             # symmetrise exactly and pin the diagonal (r = 0 there by definition)
             out = 0.5 * (out + out.T)
@@ -146,6 +163,14 @@ class Kernel:
 
     def __repr__(self) -> str:
         return f"{self.name}({self.param}={self.value:g})"
+
+
+def _flush(out: np.ndarray, mask: np.ndarray) -> np.ndarray:
+    """``out`` with the entries under ``mask`` set to 0 (in place for arrays)."""
+    if out.ndim == 0:
+        return np.asarray(0.0) if mask else out
+    out[mask] = 0.0
+    return out
 
 
 def make(name: str, bounds: dict | None = None, **hyper) -> Kernel:

@@ -18,6 +18,9 @@ import numpy as np
 
 GOLDEN_RATIO = (1.0 + np.sqrt(5.0)) / 2.0
 
+# below this squared chordal distance r^2 is recomputed from x - y (see chordal_distances)
+_EXACT_R2 = 1e-2
+
 __all__ = [
     "GOLDEN_RATIO",
     "fibonacci_sphere",
@@ -117,17 +120,24 @@ def angles_from_directions(dirs) -> tuple[np.ndarray, np.ndarray]:
 def chordal_distances(X, Y=None) -> np.ndarray:
     """Matrix of chordal distances ``r = |x - y| = sqrt(max(0, 2 - 2 x.y))``.
 
-    Computed from one Gram matrix, so ``r`` lies in ``[0, 2]`` and the
-    diagonal of ``chordal_distances(X)`` is exactly 0.
+    Computed from one Gram matrix, so ``r`` lies in ``[0, 2]``, except where
+    ``r^2 < 1e-2``: there the Gram formula has lost its leading digits (its
+    absolute error ~1e-16 makes ``r`` of a point with itself ~1e-8 instead of
+    0, which kernels linear in ``r`` near 0 -- kp0, kgd -- turn into a 1e-8
+    error) and ``|x - y|`` is recomputed from the differences. The diagonal of
+    ``chordal_distances(X)`` is exactly 0.
     """
     X = np.asarray(X, dtype=np.float64)
-    same = Y is None
-    Y = X if same else np.asarray(Y, dtype=np.float64)
+    Y = X if Y is None else np.asarray(Y, dtype=np.float64)
     g = X @ Y.T
-    r = np.sqrt(np.maximum(0.0, 2.0 - 2.0 * g))
-    if same:
-        np.fill_diagonal(r, 0.0)
-    return r
+    np.multiply(g, -2.0, out=g)
+    g += 2.0
+    np.maximum(g, 0.0, out=g)
+    i, j = np.nonzero(g < _EXACT_R2)
+    if i.size:
+        d = X[i] - Y[j]
+        g[i, j] = np.einsum("ij,ij->i", d, d)
+    return np.sqrt(g, out=g)
 
 
 def check_unit_vectors(dirs, name: str = "dirs", atol: float = 1e-6) -> np.ndarray:
