@@ -119,7 +119,7 @@ class Kernel:
             q = 0.5 * (r / v) ** 2
             # exp's slow path for underflowing arguments is avoided: far values are 0
             out = np.asarray(np.exp(-np.minimum(q, _KS_MAX_EXPONENT)))
-            return _flush(out, q > _KS_MAX_EXPONENT)
+            return _flush(out, out < _TINY)
         if self.name == "kp0":
             u = np.maximum(0.0, 1.0 - r / v)
             out = u * u
