@@ -76,7 +76,7 @@ class Factorization:
         return 2.0 * float(np.sum(np.log(np.diagonal(self.L))))
 
 
-def guarded_cholesky(A: np.ndarray, *, context: str = "") -> Factorization:
+def guarded_cholesky(A: np.ndarray, *, context: str = "", start_jitter: float = 0.0) -> Factorization:
     """Factorise symmetric ``A`` as ``L L^T``, adding escalating jitter if needed.
 
     Parameters
@@ -87,6 +87,10 @@ def guarded_cholesky(A: np.ndarray, *, context: str = "") -> Factorization:
     context : str
         Words naming the caller's kernel, hyperparameters and n; they are put
         in the error message when the factorisation fails.
+    start_jitter : float
+        Smallest relative jitter to try first (0: the plain factorisation).
+        A caller that evaluates many nearby matrices and knows they need
+        jitter skips the failed attempts this way; what was used is recorded.
 
     Returns
     -------
@@ -110,11 +114,12 @@ def guarded_cholesky(A: np.ndarray, *, context: str = "") -> Factorization:
     scale = float(np.mean(np.diagonal(A))) if n else 1.0
     if not scale > 0.0:
         raise CholeskyError(f"matrix diagonal mean is {scale:g} <= 0, not positive definite ({where})")
-    for attempt, rel in enumerate((0.0,) + JITTER_STEPS, start=1):
+    steps = [rel for rel in (0.0,) + JITTER_STEPS if rel >= start_jitter] or [JITTER_STEPS[-1]]
+    for attempt, rel in enumerate(steps, start=1):
         if rel == 0.0:
             M, overwrite = A, False
         else:
-            M, overwrite = A.copy(), True
+            M, overwrite = A.copy(order="K"), True
             M[np.diag_indices(n)] += rel * scale
         try:
             L = scipy.linalg.cholesky(M, lower=True, overwrite_a=overwrite, check_finite=False)
