@@ -13,7 +13,7 @@ include: "workflow/rules/scenes.smk"
 include: "workflow/rules/sampling.smk"
 
 
-for _stage in ("learning", "regression", "sh_study", "report"):
+for _stage in ("spectral", "learning", "regression", "sh_study", "report"):
     if os.path.exists(os.path.join(workflow.basedir, "workflow", "rules", f"{_stage}.smk")):
 
         include: f"workflow/rules/{_stage}.smk"

@@ -4,7 +4,11 @@
 
 CLAIM_FRAGMENTS = [
     f
-    for stage, f in (("learning", "reports/claims_learning.csv"), ("sh_study", "reports/claims_sh.csv"))
+    for stage, f in (
+        ("spectral", "reports/claims_spectral.csv"),
+        ("learning", "reports/claims_learning.csv"),
+        ("sh_study", "reports/claims_sh.csv"),
+    )
     if stage in {r.name.removesuffix(".smk") for r in Path(workflow.basedir, "workflow", "rules").glob("*.smk")}
 ]
 

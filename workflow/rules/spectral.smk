@@ -1,0 +1,46 @@
+# Spectral analysis of the covariance functions (Section 4.1): Figure 1 (the
+# kernels) and Figure 3 (their Legendre coefficients a_l and asymptotic slopes).
+# Depends on nothing but gpcore: no scene is needed.
+
+SPECTRAL = config["spectral"]
+
+
+rule figure1:
+    output:
+        png=report("reports/figure1.png", caption="../report/figure1.rst", category="Spectral analysis"),
+    params:
+        kernels=SPECTRAL["kernels"],
+    log:
+        "logs/figure1/figure1.log",
+    benchmark:
+        "results/benchmarks/figure1/figure1.tsv"
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=5,
+    script:
+        "../scripts/figure1.py"
+
+
+rule figure3:
+    output:
+        png=report("reports/figure3.png", caption="../report/figure3.rst", category="Spectral analysis"),
+        csv="reports/figure3.csv",
+        claims="reports/claims_spectral.csv",
+    params:
+        kernels=SPECTRAL["kernels"],
+        lmax=SPECTRAL["lmax"],
+        slope_range=SPECTRAL["slope_range"],
+    log:
+        "logs/figure3/figure3.log",
+    benchmark:
+        "results/benchmarks/figure3/figure3.tsv"
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=5,
+    script:
+        "../scripts/figure3.py"
+
+
+ALL_TARGETS += ["reports/figure1.png", "reports/figure3.png"]
