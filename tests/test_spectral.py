@@ -371,7 +371,7 @@ def test_gauss_legendre_rule(n):
 
 
 def test_paper_slope_values():
-    from gpcore.kernels import make
+    from gpcore import spectral
 
     assert spectral.paper_slope(make("kgd", sg=1.3))["paper_beta"] == pytest.approx(2.6)
     assert spectral.paper_slope(make("kp0", ls=0.4))["paper_beta"] == 3.0
