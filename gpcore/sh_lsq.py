@@ -1,0 +1,128 @@
+"""Regularised least-squares SH fit: a third estimator beside IPI and the GP.
+
+For samples ``t_j = f(x_j)`` with quadrature weights ``w_j`` (default the
+equal-area ``4 pi / n`` of a Fibonacci set) the degree-``L`` fit is the ridge
+solution
+
+    c_L = argmin_c  sum_j w_j (b_L(x_j)^T c - t_j)^2 + lam |c|^2
+        = (B_L^T W B_L + lam I)^-1 B_L^T W t,
+
+``B_L`` the ``(n, (L+1)^2)`` basis matrix of :func:`gpcore.sh.real_sh`.
+With these weights ``B^T W B`` tends to the identity for a well-spread set, so
+``lam`` is dimensionless (relative to the unit-norm orthonormal basis) and
+``lam -> 0`` with ``n >> (L+1)^2`` gives back IPI; for ``(L+1)^2 > n`` the
+problem is under-determined and ``lam`` selects the small-norm solution.
+
+Unlike IPI and the GP, ``c_L`` is not a prefix of ``c_{L+1}``. All degrees
+still come from one factorisation: ``A_L = B_L^T W B_L + lam I`` is the leading
+block of ``A = A_lmax``, so with ``A = C C^T`` (lower ``C``) and ``S = C^-1``
+(lower), ``A_L^-1 = S_L^T S_L`` with ``S_L`` the leading block of ``S``, and
+``y = S B^T W t`` has the prefix property. Hence
+
+    c_L = S_L^T y_L = c_{L-1} + S[band_L, :M_L]^T y[band_L]
+
+(``c_{L-1}`` padded with zeros), ``O(M_L (2L+1))`` per degree and data column
+(:func:`nested_lsq_errors`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.linalg
+import scipy.linalg.lapack
+
+from . import sh
+from .linalg import guarded_cholesky
+from .sphere import check_unit_vectors
+
+__all__ = ["lsq_coefficients", "nested_lsq_errors", "normal_matrix"]
+
+
+def _check_inputs(dirs, values, lmax, regularization, weights):
+    X = check_unit_vectors(dirs, "dirs")
+    n = len(X)
+    if n == 0:
+        raise ValueError("dirs must hold at least one direction")
+    t = np.asarray(values, dtype=np.float64)
+    if t.ndim not in (1, 2) or t.shape[0] != n:
+        raise ValueError(f"values must have shape ({n},) or ({n}, k), got {t.shape}")
+    if not np.isfinite(t).all():
+        raise ValueError(f"values has {int((~np.isfinite(t)).sum())} non-finite value(s)")
+    if isinstance(lmax, (bool, np.bool_)) or not isinstance(lmax, (int, np.integer)) or lmax < 0:
+        raise ValueError(f"lmax must be a non-negative integer, got {lmax!r}")
+    lam = float(regularization)
+    if not np.isfinite(lam) or lam < 0.0:
+        raise ValueError(f"regularization must be finite and >= 0, got {regularization!r}")
+    if weights is None:
+        w = np.full(n, 4.0 * np.pi / n)
+    else:
+        w = np.asarray(weights, dtype=np.float64)
+        if w.shape != (n,) or not np.isfinite(w).all() or np.any(w <= 0.0):
+            raise ValueError(f"weights must be ({n},) finite and > 0, got shape {w.shape}")
+    return X, t, int(lmax), lam, w
+
+
+def normal_matrix(B, weights, regularization) -> np.ndarray:
+    """``A = B^T W B + lam I`` (symmetric ``(M, M)``) from the basis matrix ``B`` (n, M)."""
+    Bw = B * np.sqrt(weights)[:, None]
+    A = Bw.T @ Bw
+    A.flat[:: A.shape[0] + 1] += regularization
+    return A
+
+
+def _factor(X, lmax, lam, w):
+    """Basis ``B``, inverse Cholesky factor ``S = C^-1`` of ``A`` and the factorisation info."""
+    B = sh.real_sh(lmax, X)
+    A = normal_matrix(B, w, lam)
+    fact = guarded_cholesky(A, context=f"least-squares SH normal matrix, lmax={lmax}, lam={lam:g}, n={len(X)}")
+    # the factor's upper triangle is zero (scipy's cholesky cleans it) and dtrtri leaves it alone
+    S, info = scipy.linalg.lapack.dtrtri(fact.L, lower=1, overwrite_c=1)
+    if info != 0:
+        raise np.linalg.LinAlgError(f"triangular inverse failed (info={info}), lmax={lmax}, n={len(X)}")
+    return B, S, fact
+
+
+def lsq_coefficients(dirs, values, lmax, regularization, weights=None) -> np.ndarray:
+    """Ridge least-squares coefficients ``c_L`` of degree ``lmax`` (module docstring).
+
+    ``values`` ``(n,)`` gives ``(M,)``; ``(n, k)`` gives ``(M, k)``. Solved by a
+    guarded Cholesky of the normal matrix.
+    """
+    X, t, lmax, lam, w = _check_inputs(dirs, values, lmax, regularization, weights)
+    B = sh.real_sh(lmax, X)
+    fact = guarded_cholesky(
+        normal_matrix(B, w, lam), context=f"least-squares SH normal matrix, lmax={lmax}, lam={lam:g}, n={len(X)}"
+    )
+    rhs = B.T @ (t * (w if t.ndim == 1 else w[:, None]))
+    return fact.solve(rhs)
+
+
+def nested_lsq_errors(dirs, values, lmax, regularization, reference, weights=None) -> np.ndarray:
+    """Squared errors ``|c_L - r_L|^2`` of the degree-``L`` fit for every ``L = 0 .. lmax``.
+
+    ``reference`` holds the coefficients ``r`` to compare with, shape
+    ``((lmax + 1)^2,)`` (one for all columns) or ``((lmax + 1)^2, k)`` (one per
+    column of ``values``); only its first ``(L + 1)^2`` entries enter degree
+    ``L``. One factorisation serves every degree (module docstring). Returns
+    ``(lmax + 1,)`` or ``(lmax + 1, k)``.
+    """
+    X, t, lmax, lam, w = _check_inputs(dirs, values, lmax, regularization, weights)
+    one = t.ndim == 1
+    t2 = t[:, None] if one else t
+    M = sh.n_coefficients(lmax)
+    r = np.asarray(reference, dtype=np.float64)
+    if r.shape not in ((M,), (M, t2.shape[1])):
+        raise ValueError(f"reference must have shape ({M},) or ({M}, {t2.shape[1]}), got {r.shape}")
+    if not np.isfinite(r).all():
+        raise ValueError("reference must be finite")
+    r2 = np.broadcast_to(r[:, None] if r.ndim == 1 else r, (M, t2.shape[1]))
+    B, S, _ = _factor(X, lmax, lam, w)
+    y = S @ (B.T @ (t2 * w[:, None]))
+    c = np.zeros_like(y)
+    out = np.empty((lmax + 1, t2.shape[1]))
+    for L in range(lmax + 1):
+        band, ML = slice(L * L, (L + 1) ** 2), (L + 1) ** 2
+        c[:ML] += S[band, :ML].T @ y[band]
+        d = c[:ML] - r2[:ML]
+        out[L] = np.einsum("ij,ij->j", d, d)
+    return out[:, 0] if one else out

@@ -1,0 +1,664 @@
+"""The SH study of Section 5.3: GP versus IPI (and least-squares) coefficients, Figure 6.
+
+For a sample count ``n`` the spherical Fibonacci set ``X`` is turned by ``R``
+angles ``phi_r`` about +z (the paper: 30 azimuthal rotations); every scene is
+looked up at every rotated set. Because a rotation about z maps the set onto
+itself up to a rotation of the coefficients, everything is estimated in the
+frame of ``X`` and compared with the reference turned by ``-phi_r``
+(:func:`gpcore.sh_rotation.rotate_z`), so per ``n``:
+
+- one basis ``B = real_sh(lmax, X)`` and one guarded Cholesky of
+  ``K + sn'^2 I`` serve all scenes x rotations as columns (eqs 34-38);
+- the coefficients up to ``lmax`` hold every smaller ``L`` as a prefix, so
+  ``Er(L)`` (eq 39) for all ``L`` comes from prefix sums
+  (:func:`error_ratio_curves`); the ridge fit has its own nested form
+  (:func:`gpcore.sh_lsq.nested_lsq_errors`).
+
+``Er`` is the ratio of *squared* norms (eq 39), averaged over the rotations;
+``E = |Er_IPI - Er_GP| / Er_GP x 100`` (eq 40).
+
+The sample count at which a method reaches a target ``Er`` is searched on a
+geometric lattice of ratio ``<= 1 + tolerance`` (:func:`geometric_lattice`) by
+:func:`adaptive_search`: bracketing then bisection in log n, every evaluation
+shared by all (method, scene, L, target) and memoised. Where ``Er`` falls
+with ``n`` it returns the first lattice ``n`` reaching the target, exactly as
+an exhaustive scan (:func:`first_crossing`) would. ``Er(n)`` of Fibonacci
+sets is not monotone in general (the set's aliasing changes with ``n``, and a
+small bright source is hit or missed): the search then still returns a
+genuine crossing (met at ``n``, missed at the lattice point below) and counts
+the evaluated points above it that miss the target again (``recrossings``).
+A target not met at ``n_max`` is reported as ``above_n_max``, one met already
+at ``n_min`` as ``below_n_min``.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+from scipy.special import roots_legendre
+
+from . import sh, spectral
+from .equirect import EquirectLookup
+from .kernels import Kernel
+from .regression import GaussianProcess
+from .sh_gp import coefficients_from_fit
+from .sh_lsq import nested_lsq_errors
+from .sh_rotation import rotate_z
+from .sphere import directions_from_angles, fibonacci_sphere, rotation_about_z
+
+__all__ = [
+    "METHODS",
+    "STATUS",
+    "prefix_sums",
+    "error_ratio_curves",
+    "relative_error",
+    "geometric_lattice",
+    "first_crossing",
+    "SearchResult",
+    "adaptive_search",
+    "rotation_angles",
+    "equirect_quadrature_coefficients",
+    "SHStudy",
+    "run_study",
+    "figure6_table",
+    "samples_needed_table",
+    "reference_error_row",
+    "sh_claims",
+    "study_summary",
+    "figure6_markdown",
+    "samples_markdown",
+    "figure6_plot",
+]
+
+METHODS = ("gp", "ipi", "lsq")
+#: status codes of a search: 0, 1, 2, 3
+STATUS = ("found", "below_n_min", "above_n_max", "not_searched")
+
+
+# --------------------------------------------------------------------------- Er for all L
+def prefix_sums(squares, lmax: int) -> np.ndarray:
+    """``S(L) = sum_{i < (L+1)^2} squares[i]`` for ``L = 0 .. lmax``; index axis first."""
+    q = np.asarray(squares, dtype=np.float64)
+    if q.ndim == 0 or q.shape[0] < (lmax + 1) ** 2:
+        raise ValueError(f"squares must have at least (lmax+1)^2 = {(lmax + 1) ** 2} rows, got {q.shape}")
+    ends = (np.arange(lmax + 1) + 1) ** 2 - 1
+    return np.cumsum(q[: (lmax + 1) ** 2], axis=0)[ends]
+
+
+def error_ratio_curves(estimate, reference, lmax: int | None = None) -> np.ndarray:
+    """``Er(L) = sum_{i<M_L} (c*_i - c_i)^2 / sum_{i<M_L} c_i^2`` (eq 39), ``L = 0 .. lmax``.
+
+    ``estimate`` and ``reference`` share the SH index as first axis (extra axes
+    broadcast); ``lmax`` defaults to the degree of the shorter one. A squared
+    ratio, not its square root: 0.3% means 0.003.
+    """
+    est = np.asarray(estimate, dtype=np.float64)
+    ref = np.asarray(reference, dtype=np.float64)
+    if lmax is None:
+        lmax = int(round(np.sqrt(min(est.shape[0], ref.shape[0])))) - 1
+    M = (lmax + 1) ** 2
+    num = prefix_sums((est[:M] - ref[:M]) ** 2, lmax)
+    den = prefix_sums(ref[:M] ** 2, lmax)
+    if np.any(den <= 0.0):
+        raise ValueError("reference has a zero-norm prefix; Er is undefined")
+    return num / den
+
+
+def relative_error(er_other, er_gp) -> np.ndarray:
+    """``E = |Er_other - Er_GP| / Er_GP x 100`` (eq 40), in percent."""
+    er_other, er_gp = np.asarray(er_other, float), np.asarray(er_gp, float)
+    return np.abs(er_other - er_gp) / er_gp * 100.0
+
+
+# --------------------------------------------------------------------------- the search
+def geometric_lattice(n_min: int, n_max: int, tolerance: float) -> np.ndarray:
+    """Integers from ``n_min`` to ``n_max`` with consecutive ratios ``<= 1 + tolerance``.
+
+    Greedy: each point is the largest integer within ``1 + tolerance`` of the
+    previous one (at least the next integer: below ``1 / tolerance`` no finer
+    step exists), so the lattice is as coarse as the tolerance allows; ends are
+    exactly ``n_min`` and ``n_max``.
+    """
+    if not (isinstance(n_min, (int, np.integer)) and isinstance(n_max, (int, np.integer))):
+        raise ValueError(f"n_min and n_max must be integers, got {n_min!r}, {n_max!r}")
+    if not 1 <= n_min < n_max:
+        raise ValueError(f"need 1 <= n_min < n_max, got n_min={n_min}, n_max={n_max}")
+    if not np.isfinite(tolerance) or tolerance <= 0:
+        raise ValueError(f"tolerance must be > 0, got {tolerance!r}")
+    grid = [int(n_min)]
+    while grid[-1] < n_max:
+        step = int(np.floor(grid[-1] * (1.0 + tolerance) * (1.0 + 1e-12)))
+        grid.append(min(int(n_max), max(grid[-1] + 1, step)))
+    return np.array(grid)
+
+
+def first_crossing(values, targets) -> np.ndarray:
+    """Exhaustive scan: first lattice index ``k`` with ``values[k] <= target``, ``-1`` if none.
+
+    ``values`` is ``(K, ...)`` (one row per lattice point); returns ``(..., T)``.
+    """
+    v = np.asarray(values, dtype=float)
+    ok = v[..., None] <= np.asarray(targets, dtype=float)
+    return np.where(ok.any(axis=0), ok.argmax(axis=0), -1)
+
+
+@dataclass
+class SearchResult:
+    """Outcome of :func:`adaptive_search` for every combination ``(..., target)``.
+
+    ``index`` is the lattice index found (``-1`` when not reached), ``status``
+    the code into :data:`STATUS`; ``evaluated`` the lattice indices evaluated
+    in order and ``values`` the evaluations, ``(E, ...)``.
+    """
+
+    lattice: np.ndarray
+    targets: np.ndarray
+    index: np.ndarray
+    status: np.ndarray
+    evaluated: np.ndarray
+    values: np.ndarray
+    recrossings: np.ndarray = field(default=None)
+
+    @property
+    def n(self) -> np.ndarray:
+        """Sample count found, ``-1`` where the target is not reached by ``n_max``."""
+        return np.where(self.index >= 0, self.lattice[np.maximum(self.index, 0)], -1)
+
+    def value_at(self, lattice_index) -> np.ndarray:
+        """The evaluation at one evaluated lattice index."""
+        pos = np.flatnonzero(self.evaluated == lattice_index)
+        if not len(pos):
+            raise KeyError(f"lattice index {lattice_index} was not evaluated")
+        return self.values[pos[0]]
+
+
+def adaptive_search(evaluate, lattice, targets, active=None, known=None, log=None) -> SearchResult:
+    """First lattice point where ``evaluate(n) <= target``, for every entry and target.
+
+    ``evaluate(n)`` returns an array (same shape for every ``n``), assumed to
+    decrease with ``n``. Both ends are evaluated first (bracketing); then each
+    unresolved combination's bracket ``(lo, hi)`` -- ``hi`` the smallest
+    evaluated index meeting the target, ``lo`` the evaluated index just below
+    -- asks for its midpoint (bisection in log n, the lattice being geometric).
+    The midpoint asked by most combinations is evaluated next (ties: the
+    smaller n), every value is memoised and shared, and the search stops once
+    each bracket is two neighbouring lattice points. ``recrossings`` counts,
+    per combination, evaluated points above the answer that miss the target
+    again (0 when ``Er`` is monotone where it was looked at). ``active``
+    (boolean, broadcast to ``evaluate``'s shape + ``(T,)``) limits the search
+    to some combinations; the others get status ``not_searched``. ``known``
+    maps lattice indices to values evaluated beforehand (used, not recomputed).
+    """
+    lattice = np.asarray(lattice)
+    targets = np.asarray(targets, dtype=float)
+    if lattice.ndim != 1 or len(lattice) < 2 or np.any(np.diff(lattice) <= 0):
+        raise ValueError("lattice must be a strictly increasing 1-D array of >= 2 sample counts")
+    if targets.ndim != 1 or not len(targets) or not np.all(np.isfinite(targets)):
+        raise ValueError("targets must be a non-empty finite 1-D array")
+    cache: dict[int, np.ndarray] = {}
+    order: list[int] = []
+
+    def get(k: int) -> None:
+        t0 = time.perf_counter()
+        v = np.asarray(evaluate(int(lattice[k])), dtype=float)
+        if not np.all(np.isfinite(v)):
+            raise FloatingPointError(f"evaluate({lattice[k]}) returned non-finite values")
+        if cache and v.shape != next(iter(cache.values())).shape:
+            raise ValueError(f"evaluate({lattice[k]}) changed shape to {v.shape}")
+        cache[k] = v
+        order.append(k)
+        if log is not None:
+            log(f"evaluated n={lattice[k]} ({len(order)} of {len(lattice)} lattice points, {time.perf_counter() - t0:.2f} s)")
+
+    for k, v in (known or {}).items():
+        cache[int(k)] = np.asarray(v, dtype=float)
+        order.append(int(k))
+        if not np.all(np.isfinite(cache[int(k)])):
+            raise FloatingPointError(f"known value at lattice index {k} is not finite")
+    for k in (0, len(lattice) - 1):
+        if k not in cache:
+            get(k)
+    while True:
+        ks = np.array(sorted(cache))
+        ok = np.stack([cache[k] for k in ks])[..., None] <= targets  # (E, ..., T)
+        first = ok.argmax(axis=0)
+        reached = ok.any(axis=0)
+        hi, lo = ks[first], ks[np.maximum(first - 1, 0)]
+        if active is None:
+            active = np.ones(first.shape, dtype=bool)
+        active = np.broadcast_to(np.asarray(active, dtype=bool), first.shape)
+        open_ = active & reached & (first > 0) & (hi - lo > 1)
+        if not open_.any():
+            break
+        mids, counts = np.unique(((lo + hi) // 2)[open_], return_counts=True)
+        get(int(mids[np.argmax(counts)]))  # argmax takes the first (smallest n) of ties
+    index = np.where(reached & active, hi, -1)
+    status = np.where(~active, 3, np.where(~reached, 2, np.where(first == 0, 1, 0)))
+    # evaluated points above the answer that miss the target again
+    above = ks[(slice(None),) + (None,) * index.ndim] > index
+    recross = np.sum(above & ~ok & reached & active, axis=0)
+    return SearchResult(
+        lattice=lattice, targets=targets, index=index, status=status,
+        evaluated=np.array(order), values=np.stack([cache[k] for k in order]), recrossings=recross,
+    )
+
+
+# --------------------------------------------------------------------------- inputs
+def rotation_angles(seed: int, count: int) -> np.ndarray:
+    """``count`` azimuths, uniform in ``[0, 2 pi)``, the same for every ``n`` (common random numbers)."""
+    return np.random.default_rng(np.random.SeedSequence([int(seed), 53])).uniform(0.0, 2.0 * np.pi, int(count))
+
+
+def equirect_quadrature_coefficients(image, lmax: int, nodes: int = 2) -> np.ndarray:
+    """SH coefficients of the bilinear interpolant of an equirect map (the reference's check).
+
+    :class:`gpcore.equirect.EquirectLookup` is bilinear in ``(theta, phi)``
+    between pixel centres (and across the poles), so integrating ``f Y_lm``
+    with ``nodes`` Gauss-Legendre points per cell in ``theta`` (cells between
+    row centres plus the two polar caps, weight ``sin theta``) and in ``phi``
+    (cells between column centres) is exact up to the variation of ``Y_lm``
+    within a cell. Separable: ``Y_l^m = Lambda_l^|m|(theta) trig_m(phi)``
+    (module :mod:`gpcore.sh`), so ``c_lm = sum_k w_k Lambda(theta_k)
+    sum_j w_j f(theta_k, phi_j) trig_m(phi_j)``; cost ``O(nodes^2 H W L)``.
+    """
+    img = np.asarray(image, dtype=np.float64)
+    if img.ndim != 2 or not np.all(np.isfinite(img)):
+        raise ValueError(f"image must be a finite (H, W) array, got shape {img.shape}")
+    if isinstance(nodes, bool) or int(nodes) != nodes or nodes < 1:
+        raise ValueError(f"nodes must be a positive integer, got {nodes!r}")
+    lookup = EquirectLookup(img)
+    H, W = img.shape
+    g, gw = roots_legendre(int(nodes))
+
+    def cells(edges):
+        a, b = edges[:-1, None], edges[1:, None]
+        return (0.5 * (a + b) + 0.5 * (b - a) * g).ravel(), (0.5 * (b - a) * gw).ravel()
+
+    theta, wt = cells(np.concatenate([[0.0], (np.arange(H) + 0.5) * np.pi / H, [np.pi]]))
+    phi, wp = cells((np.arange(W + 1) + 0.5) * 2.0 * np.pi / W)
+    wt = wt * np.sin(theta)
+    m = np.arange(lmax + 1)
+    trig = np.concatenate([np.cos(np.outer(phi, m)), np.sin(np.outer(phi, m))], axis=1) * wp[:, None]
+    fourier = np.empty((len(theta), 2 * (lmax + 1)))  # [cos | sin] projections per theta node
+    rows = max(1, 2_000_000 // len(phi))
+    for s in range(0, len(theta), rows):
+        t = theta[s : s + rows]
+        d = directions_from_angles(np.repeat(t, len(phi)), np.tile(phi, len(t)))
+        fourier[s : s + rows] = lookup(d).reshape(len(t), len(phi)) @ trig
+    deg = sh.degree_of_index(lmax)
+    order = np.arange(len(deg)) - deg * deg - deg
+    lam = sh.real_sh(lmax, directions_from_angles(theta, np.zeros_like(theta)))
+    lam = lam[:, deg * deg + deg + np.abs(order)]  # Lambda_l^|m| (the m >= 0 column at phi = 0)
+    col = np.where(order >= 0, np.abs(order), lmax + 1 + np.abs(order))
+    return np.einsum("k,ki,ki->i", wt, lam, fourier[:, col])
+
+
+# --------------------------------------------------------------------------- the study
+@dataclass
+class SHStudy:
+    """Everything one evaluation at ``n`` needs; :meth:`evaluate` gives ``Er`` for all methods.
+
+    ``lookups``: one callable per scene ``(m, 3) -> (m,)``; ``references``:
+    ``(M, S)`` reference coefficients (``M = (lmax+1)^2``); ``angles``: the
+    azimuthal rotations of the sample set.
+    """
+
+    kernel: Kernel
+    noise_ratio: float
+    lmax: int
+    angles: np.ndarray
+    lookups: list
+    references: np.ndarray
+    lsq_regularization: float
+    timings: list = field(default_factory=list)
+    jitter: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        M = sh.n_coefficients(self.lmax)
+        self.references = np.asarray(self.references, dtype=np.float64)
+        if self.references.shape != (M, len(self.lookups)):
+            raise ValueError(f"references must be ({M}, {len(self.lookups)}), got {self.references.shape}")
+        self.angles = np.asarray(self.angles, dtype=np.float64)
+        self._a = spectral.legendre_coefficients(self.kernel, self.lmax)
+        self._norm = prefix_sums(self.references**2, self.lmax)  # (L+1, S), rotation invariant
+        self._refs = rotate_z(self.references, -self.angles).reshape(M, -1)  # column s*R + r
+
+    def samples(self, n: int):
+        """``(X, t)``: the base Fibonacci set and every scene at every rotated set, column ``s * R + r``."""
+        X = fibonacci_sphere(n)
+        S, R = len(self.lookups), len(self.angles)
+        t = np.empty((n, S, R))
+        for r, a in enumerate(self.angles):
+            d = X @ rotation_about_z(a).T
+            for s, f in enumerate(self.lookups):
+                t[:, s, r] = f(d)
+        return X, t.reshape(n, S * R)
+
+    def evaluate(self, n: int, methods=METHODS) -> np.ndarray:
+        """``Er`` averaged over rotations, ``(len(methods), S, lmax)`` for ``L = 1 .. lmax``.
+
+        GP: one guarded Cholesky for all columns, ``c* = c_bar + G B alpha``;
+        IPI: ``(4 pi / n) B^T t``; both compared by prefix sums. LSQ: the
+        nested ridge fits of :func:`gpcore.sh_lsq.nested_lsq_errors`.
+        """
+        X, t = self.samples(n)
+        S, R = len(self.lookups), len(self.angles)
+        sq = []
+        for m in methods:
+            t0 = time.perf_counter()
+            if m == "gp":
+                gp = GaussianProcess(self.kernel, self.noise_ratio, mean="sample").fit(X, t)
+                self.jitter[n] = gp.factorization_info.relative_jitter
+                c = coefficients_from_fit(gp, self.lmax, coefficients=self._a)
+                sq.append(prefix_sums((c - self._refs) ** 2, self.lmax))
+            elif m == "ipi":
+                sq.append(prefix_sums((sh.ipi_coefficients(X, t, self.lmax) - self._refs) ** 2, self.lmax))
+            elif m == "lsq":
+                sq.append(nested_lsq_errors(X, t, self.lmax, self.lsq_regularization, self._refs))
+            else:
+                raise ValueError(f"unknown method {m!r}; expected one of {METHODS}")
+            self.timings.append((n, m, time.perf_counter() - t0))
+        er = np.stack([q.reshape(self.lmax + 1, S, R).mean(axis=2) for q in sq]) / self._norm
+        return np.moveaxis(er, 1, 2)[:, :, 1:]
+
+
+def run_study(study: SHStudy, n_min: int, n_max: int, tolerance: float, targets, degrees=None, log=None) -> dict:
+    """Adaptive search of ``n`` for every (method, scene, L, target); arrays for the tables.
+
+    Two searches on one lattice. (1) GP and IPI together (IPI costs little
+    once the samples are drawn): the GP at every ``L`` (Figure 6 needs its n
+    at each L), IPI at every L or only at ``degrees``. (2) Least squares,
+    whose nested fits cost ``O(M^3)`` per n whatever n: first at every n the
+    GP settled on (Figure 6 compares it there), then its own search at every
+    L or at ``degrees``, reusing those. Combinations outside ``degrees`` are
+    ``not_searched``.
+
+    Returns a dict of arrays: ``lattice``, ``targets``, ``L`` (1..lmax);
+    per combination ``(3, S, lmax, T)``: ``n_needed`` (-1 when not reached),
+    ``status``, ``recrossings`` and ``er_at_gp_n`` (each method's ``Er`` at
+    the GP's n); the curves ``evaluated_n``/``er_gp_ipi`` (``(E, 2, S, L)``)
+    and ``evaluated_n_lsq``/``er_lsq`` (``(E', 1, S, L)``) in evaluation
+    order; timings per (n, method) and the GP jitter per n.
+    """
+    lattice = geometric_lattice(int(n_min), int(n_max), float(tolerance))
+    L = np.arange(1, study.lmax + 1)
+    searched = np.ones(study.lmax, bool) if degrees is None else np.isin(L, list(degrees))
+    active = np.stack([np.ones(study.lmax, bool), searched])[:, None, :, None]
+    res = adaptive_search(lambda n: study.evaluate(n, ("gp", "ipi")), lattice, targets, active=active, log=log)
+    gp_index = res.index[0]  # (S, L, T)
+    known = {}
+    for k in np.unique(gp_index[res.status[0] == 0]):
+        known[int(k)] = study.evaluate(int(lattice[k]), ("lsq",))
+        if log is not None:
+            log(f"least squares at the GP's n={lattice[k]} ({len(known)} so far)")
+    lsq = adaptive_search(lambda n: study.evaluate(n, ("lsq",)), lattice, targets,
+                          active=searched[None, None, :, None], known=known, log=log)
+    er_at = np.full((len(METHODS),) + gp_index.shape, np.nan)
+    for r, rows in ((res, slice(0, 2)), (lsq, slice(2, 3))):
+        for pos, k in enumerate(r.evaluated):
+            hit = gp_index == k  # (S, L, T)
+            for t in range(hit.shape[-1]):
+                er_at[rows, hit[..., t], t] = r.values[pos][:, hit[..., t]]
+    timings = np.array(study.timings, dtype=object).reshape(-1, 3)
+    return {
+        "lattice": lattice,
+        "targets": np.asarray(targets, float),
+        "L": L,
+        "n_needed": np.concatenate([res.n, lsq.n]),
+        "status": np.concatenate([res.status, lsq.status]),
+        "recrossings": np.concatenate([res.recrossings, lsq.recrossings]),
+        "er_at_gp_n": er_at,
+        "evaluated_n": lattice[res.evaluated],
+        "er_gp_ipi": res.values,
+        "evaluated_n_lsq": lattice[lsq.evaluated],
+        "er_lsq": lsq.values,
+        "timing_n": timings[:, 0].astype(int),
+        "timing_method": timings[:, 1].astype(str),
+        "timing_s": timings[:, 2].astype(float),
+        "jitter": np.array([study.jitter.get(int(n), np.nan) for n in lattice[res.evaluated]]),
+    }
+
+
+# --------------------------------------------------------------------------- tables
+def _flagged(n, status, n_min, n_max) -> str:
+    """A sample count for a table: the number, or ``<=n_min`` / ``>n_max`` for a flagged search."""
+    return {0: f"{int(n)}", 1: f"<={n_min}", 2: f">{n_max}", 3: "not searched"}[int(status)]
+
+
+def figure6_table(res, scenes) -> pd.DataFrame:
+    """Rows ``(scene, target, L)`` with the GP's ``n``, every ``Er`` there and ``E`` (eq 40).
+
+    ``E_ipi`` is eq 40 for IPI; ``D_lsq`` is the *signed* ``100 (Er_LSQ -
+    Er_GP) / Er_GP``. Both are empty unless the GP's search status is
+    ``found``. Rows with ``scene = "mean"`` average the found scenes and count them.
+    """
+    n, status, er = res["n_needed"][0], res["status"][0], res["er_at_gp_n"]
+    S, nL, T = n.shape
+    s, j, t = (a.ravel() for a in np.meshgrid(np.arange(S), np.arange(nL), np.arange(T), indexing="ij"))
+    found = status[s, j, t] == 0
+    gp, ipi, lsq = (er[m, s, j, t] for m in range(3))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        df = pd.DataFrame({
+            "scene": np.asarray(scenes)[s], "target": res["targets"][t], "L": res["L"][j],
+            "n_gp": n[s, j, t], "status": np.asarray(STATUS)[status[s, j, t]],
+            "er_gp": gp, "er_ipi": ipi, "er_lsq": lsq,
+            "E_ipi": np.where(found, relative_error(ipi, gp), np.nan),
+            "D_lsq": np.where(found, 100.0 * (lsq - gp) / gp, np.nan),
+        })
+    ok = df[df["status"] == "found"]
+    mean = ok.groupby(["target", "L"], as_index=False)[["n_gp", "er_gp", "er_ipi", "er_lsq", "E_ipi", "D_lsq"]].mean()
+    mean["scenes_found"] = ok.groupby(["target", "L"]).size().to_numpy()
+    mean["scene"], mean["status"] = "mean", "found"
+    full = pd.MultiIndex.from_product([res["targets"], res["L"]], names=["target", "L"]).to_frame(index=False)
+    mean = full.merge(mean, on=["target", "L"], how="left").fillna({"scene": "mean", "scenes_found": 0, "status": "none found"})
+    return pd.concat([mean, df], ignore_index=True)[["scene", "target", "L", "n_gp", "status", "scenes_found", "er_gp", "er_ipi", "er_lsq", "E_ipi", "D_lsq"]]
+
+
+def samples_needed_table(res, scenes, degrees) -> pd.DataFrame:
+    """Per scene (and ``mean`` over scenes) the ``n`` each method needs, at ``degrees`` and each target.
+
+    ``n_<method>`` is the lattice ``n`` (``-1`` above ``n_max``), ``status_<method>``
+    its search status; the mean row is the mean over scenes only when every
+    scene's search found it (otherwise empty, with ``scenes_found`` telling how many).
+    """
+    degrees = [int(L) for L in degrees if 1 <= L <= res["L"][-1]]
+    rows = []
+    for L in degrees:
+        j = L - 1
+        for t, target in enumerate(res["targets"]):
+            per = []
+            for s, scene in enumerate(scenes):
+                row = {"scene": scene, "L": L, "target": target}
+                for m, name in enumerate(METHODS):
+                    row[f"n_{name}"] = int(res["n_needed"][m, s, j, t])
+                    row[f"status_{name}"] = STATUS[int(res["status"][m, s, j, t])]
+                per.append(row)
+            mean = {"scene": "mean", "L": L, "target": target}
+            for name in METHODS:
+                found = [r[f"n_{name}"] for r in per if r[f"status_{name}"] == "found"]
+                mean[f"n_{name}"] = float(np.mean(found)) if len(found) == len(per) else np.nan
+                mean[f"status_{name}"] = "found" if len(found) == len(per) else f"{len(found)} of {len(per)} found"
+                mean[f"scenes_found_{name}"] = len(found)
+            rows += [mean] + per
+    df = pd.DataFrame(rows)
+    both = (df["status_gp"] == "found") & (df["status_ipi"] == "found")
+    df["ratio_ipi_gp"] = np.where(both, df["n_ipi"] / df["n_gp"].where(both, 1), np.nan)
+    return df
+
+
+def reference_error_row(scene, reference, exact, n, targets) -> dict:
+    """The reference's own error: ``Er`` of the QMC reference against the exact quadrature, every L."""
+    er = error_ratio_curves(reference, exact)[1:]
+    return {
+        "scene": scene, "reference_samples": int(n), "L_max": len(er),
+        "er_ref_max_over_L": float(er.max()), "er_ref_at_L_max": float(er[-1]),
+        "smallest_target": float(min(targets)), "ratio_to_smallest_target": float(er.max() / min(targets)),
+    }
+
+
+def sh_claims(fig6: pd.DataFrame, samples: pd.DataFrame, rotation: pd.DataFrame, paper: pd.DataFrame) -> pd.DataFrame:
+    """The Section 5.3 claims (paper value, ours, tolerance, verdict) from the three report tables.
+
+    ``paper`` holds the published numbers (``reports/paper_values/figure6.csv``:
+    ``quantity, target, L, method, value``). Tolerances: 50% (relative) on
+    ``E``, 25% on sample counts and their ratio; exact (0) on the qualitative
+    statements, which are encoded as a fraction or indicator equal to 1.
+    """
+    from .claims import verdict
+
+    mean6 = fig6[fig6["scene"] == "mean"].set_index(["target", "L"])
+    means = samples[samples["scene"] == "mean"].set_index(["target", "L"])
+    rows = []
+
+    def add(claim, value, ours, tol, relative, note, decide=None):
+        v = decide(ours) if decide is not None else verdict(value, ours, tol, relative)
+        rows.append({"claim": claim, "source": "Section 5.3", "paper": value, "reproduced": ours,
+                     "tolerance": f"{tol:g}{' relative' if relative else ' absolute'}", "verdict": v, "note": note})
+
+    def at(table, target, L, col):
+        key = (float(target), int(L))
+        return float(table.loc[key, col]) if key in table.index and pd.notna(table.loc[key, col]) else np.nan
+
+    for _, p in paper.iterrows():
+        tgt, L = float(p["target"]), int(p["L"])
+        if p["quantity"] == "E_ipi":
+            found = at(mean6, tgt, L, "scenes_found")
+            add(f"figure6.E_ipi.L{L}.Er{tgt:.1%}", float(p["value"]), at(mean6, tgt, L, "E_ipi"), 0.5, True,
+                f"mean over the {0 if np.isnan(found) else int(found)} scenes whose GP reached Er={tgt:.1%}")
+        elif p["quantity"] == "n":
+            m = p["method"]
+            found = at(means, tgt, L, f"scenes_found_{m}")
+            note = (f"L = {L} not in the table (table_degrees / lmax)" if np.isnan(found)
+                    else f"mean n over scenes, only when all found ({found:.0f} of {len(samples['scene'].unique()) - 1} found)")
+            add(f"samples.{m}.L{L}.Er{tgt:.1%}", float(p["value"]), at(means, tgt, L, f"n_{m}"), 0.25, True, note)
+    for (tgt, L), grp in paper[paper["quantity"] == "n"].groupby(["target", "L"]):
+        val = grp.set_index("method")["value"]
+        if {"gp", "ipi"} <= set(val.index):
+            add(f"samples.ratio_ipi_gp.L{int(L)}.Er{tgt:.1%}", float(val["ipi"] / val["gp"]),
+                at(means, tgt, L, "ratio_ipi_gp"), 0.25, True, "n_IPI / n_GP of the scene means")
+    per = samples[samples["scene"] != "mean"]
+    for (tgt, L), grp in per.groupby(["target", "L"]):
+        if int(L) != int(per["L"].max()):
+            continue
+        ipi_ok = grp[grp["status_ipi"] == "found"]
+        fewer = (ipi_ok["status_gp"] == "below_n_min") | ((ipi_ok["status_gp"] == "found") & (ipi_ok["n_gp"] < ipi_ok["n_ipi"]))
+        add(f"samples.gp_fewer_than_ipi.L{int(L)}.Er{tgt:.1%}", 1.0, float(fewer.mean()) if len(ipi_ok) else np.nan,
+            0.0, False, f"fraction of the {len(ipi_ok)} scenes where IPI reached the target in which the GP needed fewer samples")
+    found = fig6[(fig6["scene"] != "mean") & (fig6["status"] == "found")]
+    frac = float((found["er_ipi"] > found["er_gp"]).mean()) if len(found) else np.nan
+    add("figure6.ipi_worse_than_gp", 1.0, frac, 0.0, False,
+        "fraction of (scene, L, target) with Er_IPI > Er_GP at the GP's n ('always larger')")
+    for tgt, grp in mean6.reset_index().groupby("target"):
+        g = grp.dropna(subset=["E_ipi"])
+        rho = float(g["E_ipi"].rank().corr(g["L"].rank())) if len(g) > 2 else np.nan
+        add(f"figure6.E_increases_with_L.Er{tgt:.1%}", 1.0, rho, 0.2, False,
+            "Spearman rank correlation of the scene-mean E with L")
+    L30 = [at(mean6, t, 30, "E_ipi") for t in sorted(mean6.index.get_level_values(0).unique())]
+    ordered = float(np.all(np.diff(L30) > 0)) if len(L30) > 1 and not np.any(np.isnan(L30)) else np.nan
+    add("figure6.E_grows_with_target.L30", 1.0, ordered, 0.0, False, "E(0.3%) < E(0.7%) < E(1.5%) at L = 30")
+    if len(rotation):
+        diff = float(rotation[["rel_diff_eq35_vs_recursion", "rel_diff_eq35_vs_quadrature"]].to_numpy().max())
+        add("rotation.eq35_equals_wigner", 0.0, diff, 1e-10, False,
+            f"largest |c_eq35 - D(R) c*| / |c*| over L = {', '.join(map(str, rotation['L']))}")
+        last = rotation.iloc[-1]
+        speed = float(last["ms_per_rotation_recursion"] / last["ms_per_rotation_eq35"])
+        add(f"rotation.eq35_faster_than_wigner.L{int(last['L'])}", 1.0, speed, 0.0, False,
+            "time(Ivanic-Ruedenberg D(R) c) / time(eq 35); the paper claims > 1",
+            decide=lambda v: "not evaluated" if np.isnan(v) else ("reproduced" if v > 1 else "differs"))
+    return pd.DataFrame(rows)
+
+
+def study_summary(res, scenes) -> dict:
+    """JSON-able summary of :func:`run_study`: evaluations, statuses, re-crossings, jitter, time."""
+    status = np.asarray(res["status"])
+    return {
+        "scenes": list(scenes),
+        "lattice_points": int(len(res["lattice"])),
+        "evaluations_gp_ipi": int(len(res["evaluated_n"])),
+        "evaluations_lsq": int(len(res["evaluated_n_lsq"])),
+        "evaluated_n": [int(n) for n in res["evaluated_n"]],
+        "evaluated_n_lsq": [int(n) for n in res["evaluated_n_lsq"]],
+        "status_counts": {m: {s: int((status[i] == k).sum()) for k, s in enumerate(STATUS)} for i, m in enumerate(METHODS)},
+        "combinations_with_recrossings": int((np.asarray(res["recrossings"]) > 0).sum()),
+        "max_relative_jitter": float(np.nanmax(res["jitter"])) if len(res["jitter"]) else 0.0,
+        "seconds_per_method": {m: float(np.sum(res["timing_s"][res["timing_method"] == m])) for m in METHODS},
+    }
+
+
+def figure6_markdown(table: pd.DataFrame, paper: pd.DataFrame) -> str:
+    """Figure 6 numbers: the paper's L = 30 values beside ours, then the scene means at every L."""
+    mean = table[table["scene"] == "mean"]
+    lines = ["# Figure 6: E of IPI (and least squares) relative to the GP", "",
+             "E = |Er_IPI - Er_GP| / Er_GP x 100 (eq 40) at the n where Er_GP reaches the target; "
+             "D_lsq = 100 (Er_LSQ - Er_GP) / Er_GP (signed).", "", "## Paper (text of Section 5.3) versus ours", ""]
+    rows = []
+    for _, p in paper[paper["quantity"] == "E_ipi"].iterrows():
+        ours = mean[(np.isclose(mean["target"], p["target"])) & (mean["L"] == p["L"])]
+        per = table[(table["scene"] != "mean") & np.isclose(table["target"], p["target"]) & (table["L"] == p["L"])]
+        rows.append({"target Er_GP": f"{p['target']:.1%}", "L": int(p["L"]), "paper E (%)": p["value"],
+                     "ours E (%), scene mean": ours["E_ipi"].iloc[0] if len(ours) else np.nan,
+                     "ours, min-max over scenes": f"{per['E_ipi'].min():.3g} - {per['E_ipi'].max():.3g}" if len(per) else "",
+                     "scenes found": int(ours["scenes_found"].iloc[0]) if len(ours) else 0})
+    lines += [pd.DataFrame(rows).to_markdown(index=False, floatfmt=".3g"), "", "## Scene means at every L", ""]
+    wide = mean.pivot(index="L", columns="target", values=["E_ipi", "D_lsq", "n_gp"])
+    wide.columns = [f"{a} @ {b:.1%}" for a, b in wide.columns]
+    lines += [wide.reset_index().to_markdown(index=False, floatfmt=".3g"), ""]
+    return "\n".join(lines)
+
+
+def samples_markdown(table: pd.DataFrame, n_min: int, n_max: int) -> str:
+    """The samples-needed table with ``<=n_min`` / ``>n_max`` for searches that did not bracket."""
+    out = table[["scene", "L", "target"]].copy()
+    out["target"] = out["target"].map(lambda t: f"{t:.1%}")
+    codes = {s: k for k, s in enumerate(STATUS)}
+    for m in METHODS:
+        cells = []
+        for n, st, scene in zip(table[f"n_{m}"], table[f"status_{m}"], table["scene"]):
+            if scene == "mean":  # a mean over scenes, or how many scenes were found
+                cells.append(f"{n:.0f}" if pd.notna(n) else st)
+            else:
+                cells.append(_flagged(n, codes[st], n_min, n_max))
+        out[m.upper()] = cells
+    # the ratio only where both searches bracketed n; a bound where the GP met the target at n_min
+    bound = (table["status_gp"] == "below_n_min") & (table["status_ipi"] == "found")
+    out["IPI/GP"] = [f">={i / n_min:.3g}" if b else ("" if pd.isna(r) else f"{r:.3g}")
+                     for r, b, i in zip(table["ratio_ipi_gp"], bound, table["n_ipi"])]
+    head = ["# Samples needed to reach a target Er (eq 39)", "",
+            f"Sample counts on a geometric lattice from {n_min} to {n_max}; '<={n_min}' = reached at the "
+            f"smallest n searched, '>{n_max}' = not reached. Scene 'mean' = mean over scenes (only when "
+            "every scene reached it).", ""]
+    return "\n".join(head + [out.to_markdown(index=False, floatfmt=".3g"), ""])
+
+
+def figure6_plot(table: pd.DataFrame, paper: pd.DataFrame):
+    """Figure 6 as in the paper (left: E of IPI) plus least squares (right: signed D_lsq)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharex=True)
+    colours = ["tab:red", "tab:green", "tab:blue", "tab:purple", "tab:orange"]
+    for k, tgt in enumerate(sorted(table["target"].unique())):
+        col = colours[k % len(colours)]
+        sub = table[np.isclose(table["target"], tgt)]
+        for ax, key in zip(axes, ("E_ipi", "D_lsq")):
+            for scene, grp in sub[sub["scene"] != "mean"].groupby("scene"):
+                ax.plot(grp["L"], grp[key], color=col, alpha=0.2, lw=0.8)
+            m = sub[sub["scene"] == "mean"]
+            ax.plot(m["L"], m[key], color=col, lw=2, label=f"Er_GP = {tgt:.1%}")
+        pv = paper[(paper["quantity"] == "E_ipi") & np.isclose(paper["target"], tgt)]
+        axes[0].plot(pv["L"], pv["value"], "*", color=col, ms=12, mec="k", label=f"paper, {tgt:.1%}" if len(pv) else None)
+    # logarithmic: across scenes E spans orders of magnitude (IPI with n < (L+1)^2 aliases badly)
+    axes[0].set(xlabel="L", ylabel="E (%), eq 40", title="IPI relative to GP (Figure 6)", yscale="log")
+    axes[1].set(xlabel="L", ylabel="100 (Er_LSQ - Er_GP) / Er_GP (%)", title="Least squares relative to GP")
+    axes[1].set_yscale("symlog", linthresh=1.0)
+    axes[1].axhline(0.0, color="k", lw=0.5)
+    for ax in axes:
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig

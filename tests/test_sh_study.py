@@ -1,0 +1,319 @@
+"""The SH study: Er for all L, the adaptive search, convergence on a band-limited function, tables."""
+
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from gpcore import claims, kernels, sh, sh_gp, sh_lsq, sh_study
+from gpcore.equirect import EquirectLookup, pixel_directions
+from gpcore.sphere import directions_from_angles, fibonacci_sphere
+
+ROOT = Path(__file__).resolve().parent.parent
+KGD = kernels.make("kgd", sg=1.5)
+
+
+def band_limited(seed=0, band=4, lmax=6):
+    """Coefficients (zero above ``band``) and the function they synthesise."""
+    c = np.zeros((lmax + 1) ** 2)
+    c[: (band + 1) ** 2] = np.random.default_rng(seed).normal(size=(band + 1) ** 2)
+    c[0] = 5.0
+    return c, lambda d: sh.evaluate(c[: (band + 1) ** 2], d)
+
+
+# ----------------------------------------------------------------------------- Er (eq 39)
+def test_error_ratio_curves_equal_a_direct_loop():
+    rng = np.random.default_rng(1)
+    ref, est = rng.normal(size=(49, 3)), rng.normal(size=(49, 3))
+    er = sh_study.error_ratio_curves(est, ref)
+    assert er.shape == (7, 3)
+    for L in range(7):
+        M = (L + 1) ** 2
+        np.testing.assert_allclose(er[L], ((est[:M] - ref[:M]) ** 2).sum(0) / (ref[:M] ** 2).sum(0), rtol=1e-13)
+    # a longer estimate is cut to the reference's degree; an explicit lmax cuts both
+    np.testing.assert_allclose(sh_study.error_ratio_curves(np.vstack([est, est[:15]]), ref), er)
+    np.testing.assert_allclose(sh_study.error_ratio_curves(est, ref, lmax=3), er[:4])
+    with pytest.raises(ValueError, match="zero-norm"):
+        sh_study.error_ratio_curves(est, np.zeros_like(ref))
+
+
+def test_relative_error_is_eq40():
+    np.testing.assert_allclose(sh_study.relative_error([0.006, 0.002], [0.003, 0.004]), [100.0, 50.0])
+
+
+# ----------------------------------------------------------------------------- the search
+@pytest.mark.parametrize("n_min, n_max, tol", [(100, 8000, 0.02), (20, 400, 0.1), (5, 7, 0.5), (1, 50, 0.3)])
+def test_geometric_lattice(n_min, n_max, tol):
+    g = sh_study.geometric_lattice(n_min, n_max, tol)
+    assert g[0] == n_min and g[-1] == n_max
+    assert np.all(np.diff(g) > 0)
+    assert np.all((g[1:] / g[:-1] <= 1 + tol + 1e-12) | (np.diff(g) == 1))
+    with pytest.raises(ValueError):
+        sh_study.geometric_lattice(n_max, n_min, tol)
+
+
+def power_law_problem(seed):
+    """Er-like curves A n^-p, decreasing in n, shape (3, 4); targets hit, missed, met at n_min."""
+    rng = np.random.default_rng(seed)
+    A = rng.uniform(0.5, 50.0, size=(3, 4))
+    p = rng.uniform(0.5, 1.5, size=(3, 4))
+    A[0, 0], p[0, 0] = 1e-9, 1.0  # below every target at n_min
+    A[2, 3], p[2, 3] = 1e9, 0.1  # above every target at n_max
+    calls = []
+
+    def evaluate(n):
+        calls.append(n)
+        return A * float(n) ** -p
+
+    return evaluate, calls
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 3])
+def test_adaptive_search_equals_exhaustive_scan_with_fewer_evaluations(seed):
+    lattice = sh_study.geometric_lattice(100, 8000, 0.02)
+    targets = np.array([0.003, 0.007, 0.015])
+    evaluate, calls = power_law_problem(seed)
+    res = sh_study.adaptive_search(evaluate, lattice, targets)
+    exhaustive = sh_study.first_crossing(np.stack([evaluate(n) for n in lattice]), targets)
+    np.testing.assert_array_equal(res.index, exhaustive)
+    n_searched = len(res.evaluated)
+    assert n_searched < len(lattice) / 2
+    assert len(set(calls[:n_searched])) == n_searched  # memoised: no n evaluated twice
+    assert res.status[0, 0, 0] == 1 and res.n[0, 0, 0] == 100  # met at n_min
+    assert np.all(res.status[2, 3] == 2) and np.all(res.n[2, 3] == -1)  # not reached: reported
+    found = res.status == 0
+    assert found.sum() > 10
+    # the answer is bracketed: target met at n, missed at the lattice point below
+    vals = {int(n): v for n, v in zip(lattice[res.evaluated], res.values)}
+    for idx in zip(*np.nonzero(found)):
+        k = res.index[idx]
+        assert vals[int(lattice[k])][idx[:2]] <= targets[idx[2]] < vals[int(lattice[k - 1])][idx[:2]]
+    assert np.all(res.recrossings == 0)
+
+
+def test_adaptive_search_flags_non_monotone_curves():
+    """Curve B misses the target again at n = 16, looked at because curve A asked for it."""
+    lattice = np.arange(1, 33)
+
+    def evaluate(n):
+        a = 0.1 if n >= 10 else 1.0
+        b = 0.1 if n >= 3 and n != 16 else 1.0
+        return np.array([a, b])
+
+    res = sh_study.adaptive_search(evaluate, lattice, [0.5])
+    assert res.index[0, 0] == 9 and res.index[1, 0] == 2  # n = 10 and n = 3
+    assert np.all(res.status == 0)
+    assert 16 in lattice[res.evaluated]
+    assert res.recrossings[0, 0] == 0 and res.recrossings[1, 0] == 1
+
+
+def test_adaptive_search_rejects_non_finite_values():
+    with pytest.raises(FloatingPointError, match="non-finite"):
+        sh_study.adaptive_search(lambda n: np.array([np.nan]), np.array([1, 2, 3]), [0.1])
+    with pytest.raises(ValueError, match="lattice"):
+        sh_study.adaptive_search(lambda n: np.array([1.0]), np.array([3, 2]), [0.1])
+
+
+# ----------------------------------------------------------------------------- convergence
+def test_reference_ipi_gp_lsq_converge_on_a_band_limited_function():
+    c, f = band_limited()
+    L = 6
+    ref = [sh_study.error_ratio_curves(sh.reference_coefficients(f, L, n), c)[-1] for n in (1000, 10000, 100000)]
+    assert ref[0] > ref[1] > ref[2] and ref[2] < 1e-11
+    curves = {m: [] for m in sh_study.METHODS}
+    for n in (100, 400, 1600, 3200):
+        X = fibonacci_sphere(n)
+        t = f(X)
+        curves["ipi"].append(sh_study.error_ratio_curves(sh.ipi_coefficients(X, t, L), c)[-1])
+        curves["gp"].append(sh_study.error_ratio_curves(sh_gp.gp_sh_coefficients(KGD, 0.1, X, t, L), c)[-1])
+        curves["lsq"].append(sh_study.error_ratio_curves(sh_lsq.lsq_coefficients(X, t, L, 1e-10), c)[-1])
+    for m, er in curves.items():
+        assert all(a > b for a, b in zip(er[:-1], er[1:])) or max(er) < 1e-15, (m, er)
+        assert er[-1] < 1e-6, (m, er)
+
+
+def test_study_rotation_bookkeeping_on_band_limited_scenes():
+    """Samples turned about z, reference turned back: Er of every method -> 0 with n."""
+    c, f = band_limited(seed=2)
+    dc = np.zeros_like(c)
+    dc[0] = np.sqrt(4 * np.pi)
+    study = sh_study.SHStudy(KGD, 0.1, 6, sh_study.rotation_angles(3, 4), [f, lambda d: 2 * f(d) + 1],
+                             np.stack([c, 2 * c + dc], axis=1), 1e-10)
+    er = np.stack([study.evaluate(n) for n in (100, 400, 1600)])  # (3 n, 3 methods, 2 scenes, 6 L)
+    assert er.shape == (3, 3, 2, 6)
+    assert np.all(er[-1] < 1e-5)
+    assert np.all(er[0, :2, :, -1] > er[1, :2, :, -1]) and np.all(er[1, :2, :, -1] > er[2, :2, :, -1])
+    # a wrong sign of the reference rotation would leave O(1) errors: check the angles matter
+    wrong = sh_study.SHStudy(KGD, 0.1, 6, study.angles, [f], c[:, None], 1e-10)
+    wrong._refs = sh_study.rotate_z(c[:, None], +study.angles).reshape(len(c), -1)
+    assert wrong.evaluate(1600)[1].max() > 1e-3
+
+
+# ----------------------------------------------------------------------------- reference check
+def test_equirect_quadrature_matches_brute_force_projection():
+    H = 8
+    img = np.random.default_rng(4).uniform(0, 2, size=(H, 2 * H))
+    L, q = 5, 3
+    got = sh_study.equirect_quadrature_coefficients(img, L, nodes=q)
+    # brute force: the same nodes, every direction through real_sh and the lookup
+    from scipy.special import roots_legendre
+
+    g, gw = roots_legendre(q)
+    te = np.concatenate([[0], (np.arange(H) + 0.5) * np.pi / H, [np.pi]])
+    pe = (np.arange(2 * H + 1) + 0.5) * np.pi / H
+    th = (0.5 * (te[:-1, None] + te[1:, None]) + 0.5 * np.diff(te)[:, None] * g).ravel()
+    wt = (0.5 * np.diff(te)[:, None] * gw).ravel() * np.sin(th)
+    ph = (0.5 * (pe[:-1, None] + pe[1:, None]) + 0.5 * np.diff(pe)[:, None] * g).ravel()
+    wp = (0.5 * np.diff(pe)[:, None] * gw).ravel()
+    T, P = np.meshgrid(th, ph, indexing="ij")
+    d = directions_from_angles(T.ravel(), P.ravel())
+    w = np.outer(wt, wp).ravel()
+    np.testing.assert_allclose(got, sh.real_sh(L, d).T @ (w * EquirectLookup(img)(d)), atol=1e-13)
+
+
+def test_equirect_quadrature_is_exact_against_dense_qmc():
+    H = 16
+    d = pixel_directions(H, 2 * H)
+    img = np.exp(2 * d[..., 0]) + (d[..., 2] > 0.3)
+    exact = sh_study.equirect_quadrature_coefficients(img, 6, nodes=4)
+    qmc = sh.reference_coefficients(EquirectLookup(img), 6, 400_000)
+    assert sh_study.error_ratio_curves(qmc, exact)[-1] < 1e-8
+    # a constant map: only the sin(theta) weight varies within a cell; Gauss error ~ (pi / H)^(2 q)
+    const = {q: sh_study.equirect_quadrature_coefficients(np.full((H, 2 * H), 3.0), 6, nodes=q) for q in (2, 6)}
+    np.testing.assert_allclose(const[6][0], 3 * np.sqrt(4 * np.pi), rtol=1e-13)
+    assert 1e-9 < abs(const[2][0] / (3 * np.sqrt(4 * np.pi)) - 1) < 1e-6
+    assert np.abs(const[6][1:]).max() < 1e-12
+
+
+# ----------------------------------------------------------------------------- driver and tables
+@pytest.fixture(scope="module")
+def toy_study():
+    """Two band-limited 'scenes', tiny lattice; one target no method reaches by n_max."""
+    c, f = band_limited(seed=5, band=5, lmax=5)
+    d = np.zeros_like(c)
+    d[0] = np.sqrt(4 * np.pi)
+    study = sh_study.SHStudy(KGD, 0.1, 5, sh_study.rotation_angles(1, 3), [f, lambda x: f(x) + 4.0],
+                             np.stack([c, c + 4 * d], axis=1), 1e-4)
+    res = sh_study.run_study(study, 20, 200, 0.2, [1e-12, 1e-3, 1e-2])
+    return res, ["a", "b"]
+
+
+def test_run_study_reports_every_combination(toy_study):
+    res, scenes = toy_study
+    assert res["n_needed"].shape == (3, 2, 5, 3) == res["status"].shape
+    assert np.all(res["status"][..., 0] == 2) and np.all(res["n_needed"][..., 0] == -1)  # 1e-12: not reached
+    assert (res["status"][..., 1:] == 0).sum() > 0
+    found = res["status"][0] == 0
+    np.testing.assert_array_less(res["er_at_gp_n"][0][found], np.broadcast_to(res["targets"], found.shape)[found] + 1e-300)
+    assert len(res["evaluated_n"]) < len(res["lattice"])
+    summary = sh_study.study_summary(res, scenes)
+    assert summary["status_counts"]["gp"]["above_n_max"] == int((res["status"][0] == 2).sum()) >= 10
+
+
+def test_tables_keep_unreached_targets(toy_study):
+    res, scenes = toy_study
+    fig6 = sh_study.figure6_table(res, scenes)
+    per = fig6[fig6["scene"] != "mean"]
+    assert len(per) == 2 * 5 * 3 and len(fig6) == len(per) + 5 * 3
+    unreached = per[per["target"] == 1e-12]
+    assert (unreached["status"] == "above_n_max").all() and unreached["E_ipi"].isna().all()
+    ok = per[per["status"] == "found"]
+    np.testing.assert_allclose(ok["E_ipi"], 100 * np.abs(ok["er_ipi"] - ok["er_gp"]) / ok["er_gp"])
+    samples = sh_study.samples_needed_table(res, scenes, [2, 5, 30])
+    assert sorted(samples["L"].unique()) == [2, 5]  # degrees above lmax skipped
+    mean = samples[(samples["scene"] == "mean") & (samples["target"] == 1e-12)]
+    assert mean["n_gp"].isna().all() and (mean["status_gp"] == "0 of 2 found").all()
+    md = sh_study.samples_markdown(samples, 20, 200)
+    assert ">200" in md and "0 of 2 found" in md
+    rot = pd.DataFrame([{"L": 5, "rel_diff_eq35_vs_recursion": 1e-15, "rel_diff_eq35_vs_quadrature": 2e-15,
+                         "ms_per_rotation_recursion": 2.0, "ms_per_rotation_eq35": 1.0}])
+    paper = pd.read_csv(ROOT / "reports" / "paper_values" / "figure6.csv")
+    cl = sh_study.sh_claims(fig6, samples, rot, paper)
+    assert set(cl["verdict"]) <= set(claims.VERDICTS)
+    assert set(claims.CLAIM_COLUMNS) <= set(cl.columns)
+    # the paper's L = 30 / L = 50 rows cannot be evaluated at lmax = 5: said so, not dropped
+    assert (cl[cl["claim"].str.startswith("figure6.E_ipi.L30")]["verdict"] == "not evaluated").all()
+    assert cl.loc[cl["claim"] == "rotation.eq35_equals_wigner", "verdict"].item() == "reproduced"
+    text = sh_study.figure6_markdown(fig6, paper)
+    assert "18.5" in text and "215" in text
+    fig = sh_study.figure6_plot(fig6, paper)
+    assert len(fig.axes) == 2
+
+
+# ----------------------------------------------------------------------------- the smoke workflow
+SH_TARGETS = ["reports/figure6.png", "reports/figure6.pdf", "reports/figure6.csv", "reports/figure6.md",
+              "reports/samples_needed.csv", "reports/samples_needed.md", "reports/sh_reference_error.md",
+              "reports/rotation.md", "reports/claims_sh.csv"]
+
+
+@pytest.mark.workflow
+def test_smoke_workflow_produces_every_sh_output(tmp_path):
+    res = subprocess.run([sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "Snakefile"),
+                          "--configfile", str(ROOT / "config.smoke.yaml"), "--cores", "2",
+                          "--directory", str(tmp_path)] + SH_TARGETS,
+                         cwd=tmp_path, capture_output=True, text=True, timeout=900)
+    assert res.returncode == 0, res.stderr[-4000:]
+    for target in SH_TARGETS:
+        assert (tmp_path / target).stat().st_size > 0, target
+    fig6 = pd.read_csv(tmp_path / "reports/figure6.csv")
+    assert set(fig6["status"]) <= {"found", "below_n_min", "above_n_max", "none found"}
+    assert len(claims.read_claims([tmp_path / "reports/claims_sh.csv"]))
+    ref = pd.read_csv(tmp_path / "reports/sh_reference_error.csv")
+    assert (ref["ratio_to_smallest_target"] < 1e-2).all()
+    for rule in ("sh_reference", "sh_errors", "figure6", "samples_needed", "rotation", "claims_sh"):
+        assert list((tmp_path / "results/benchmarks" / rule).glob("*.tsv")), rule
+
+
+def test_search_on_the_study_equals_an_exhaustive_scan():
+    """The real evaluation (GP, IPI, LSQ Er) on a small lattice: same n where Er(n) is monotone.
+
+    Er(n) of Fibonacci sets is not monotone in n even for a band-limited function (the set's
+    aliasing changes with n), so 'the n reaching the target' is the first crossing only where
+    the curve decreases; elsewhere the search still returns a genuine crossing (target met at
+    n, missed at the lattice point below).
+    """
+    c, f = band_limited(seed=6, band=3, lmax=4)
+    study = sh_study.SHStudy(KGD, 0.1, 4, sh_study.rotation_angles(2, 2), [f], c[:, None], 1e-4)
+    lattice = sh_study.geometric_lattice(40, 400, 0.15)
+    targets = np.array([1e-4, 1e-3, 3e-3])
+    res = sh_study.adaptive_search(study.evaluate, lattice, targets)
+    every = np.stack([study.evaluate(int(n)) for n in lattice])  # (K, 3, 1, 4)
+    exhaustive = sh_study.first_crossing(every, targets)
+    monotone = np.broadcast_to(np.all(np.diff(every, axis=0) <= 0, axis=0)[..., None], exhaustive.shape)
+    assert monotone.mean() > 0.5
+    np.testing.assert_array_equal(res.index[monotone], exhaustive[monotone])
+    for idx in zip(*np.nonzero(res.status == 0)):
+        k, tgt = res.index[idx], targets[idx[-1]]
+        assert every[(k,) + idx[:-1]] <= tgt < every[(k - 1,) + idx[:-1]]
+    assert (res.status == 0).sum() >= 5 and len(res.evaluated) < len(lattice)
+
+
+def test_run_study_with_table_degrees_searches_ipi_lsq_there_only():
+    c, f = band_limited(seed=5, band=5, lmax=5)
+    study = sh_study.SHStudy(KGD, 0.1, 5, sh_study.rotation_angles(1, 2), [f], c[:, None], 1e-4)
+    res = sh_study.run_study(study, 20, 200, 0.2, [1e-3, 1e-2], degrees=[2, 5])
+    L = res["L"]
+    assert np.all(res["status"][1:, :, ~np.isin(L, [2, 5])] == 3)  # not searched, said so
+    assert np.all(res["status"][0] != 3)  # the GP at every L
+    gp_found = res["status"][0] == 0
+    assert np.all(np.isfinite(res["er_at_gp_n"][:, gp_found]))  # LSQ evaluated at every GP answer
+    assert set(res["n_needed"][0][gp_found]) <= set(res["evaluated_n_lsq"])
+    assert res["er_gp_ipi"].shape[1:] == (2, 1, 5) and res["er_lsq"].shape[1:] == (1, 1, 5)
+    assert set(res["timing_method"]) == set(sh_study.METHODS)
+
+
+def test_known_values_are_used_not_recomputed():
+    calls = []
+
+    def evaluate(n):
+        calls.append(n)
+        return np.array([1.0 / n])
+
+    lattice = np.arange(1, 65)
+    res = sh_study.adaptive_search(evaluate, lattice, [0.05], known={0: np.array([1.0]), 19: np.array([0.05])})
+    assert 1 not in calls and 20 not in calls
+    assert res.n[0, 0] == 20 and list(res.evaluated[:2]) == [0, 19]

@@ -1,0 +1,180 @@
+# Stage: GP versus IPI (and least-squares) SH coefficients, Section 5.3 / Figure 6.
+# One reference job (a cached file per scene), then ONE search job for all scenes: at each
+# sample count n a single Cholesky of K + sn'^2 I and a single basis matrix serve
+# every scene x rotation as columns, and every L comes from prefix sums.
+
+SH = config["sh_study"]
+SH_PAPER = os.path.join(workflow.basedir, "reports", "paper_values", "figure6.csv")
+# What each SH job depends on, recorded as its provenance: keys of other stages (or the
+# rotation check) must not rerun the reference or the search.
+_SH_BASE = {k: config[k] for k in ("seed", "scenes", "resolution", "value")}
+SH_REF_CONFIG = {**_SH_BASE, "sh_study": {k: SH[k] for k in ("lmax", "reference_samples")}}
+SH_SEARCH = {k: v for k, v in SH.items() if k != "rotation_check"}
+SH_SEARCH_CONFIG = {**_SH_BASE, "sh_study": SH_SEARCH}
+
+
+# The reference of every scene in one job: the SH basis at the 1.5e6 QMC points is the
+# costly part and is shared by all scenes (one pass, one (m, S) lookup); each scene
+# still gets its own cached file. The search job needs every scene anyway.
+rule sh_reference:
+    input:
+        expand("resources/scenes/{scene}.exr", scene=SCENES),
+    output:
+        expand("results/sh/reference/{scene}.npz", scene=SCENES),
+    params:
+        scenes=SCENES,
+        lmax=SH["lmax"],
+        samples=SH["reference_samples"],
+        nodes=2,
+        value=config["value"],
+        config=SH_REF_CONFIG,
+    log:
+        "logs/sh_reference/sh_reference.log",
+    benchmark:
+        "results/benchmarks/sh_reference/sh_reference.tsv"
+    threads: 2
+    resources:
+        mem_mb=3000,
+        runtime=30,
+    script:
+        "../scripts/sh_reference.py"
+
+
+rule sh_errors:
+    input:
+        scenes=expand("resources/scenes/{scene}.exr", scene=SCENES),
+        references=expand("results/sh/reference/{scene}.npz", scene=SCENES),
+    output:
+        npz="results/sh/study.npz",
+        json="results/sh/study.json",
+    params:
+        sh=SH_SEARCH,
+        scenes=SCENES,
+        seed=config["seed"],
+        value=config["value"],
+        config=SH_SEARCH_CONFIG,
+    log:
+        "logs/sh_errors/sh_errors.log",
+    benchmark:
+        "results/benchmarks/sh_errors/sh_errors.tsv"
+    threads: 2
+    resources:
+        mem_mb=8000,
+        runtime=60,
+    script:
+        "../scripts/sh_errors.py"
+
+
+rule figure6:
+    input:
+        study="results/sh/study.npz",
+        paper=SH_PAPER,
+    output:
+        png=report("reports/figure6.png", caption="../report/figure6.rst", category="SH study"),
+        pdf="reports/figure6.pdf",
+        csv="reports/figure6.csv",
+        md=report("reports/figure6.md", caption="../report/figure6.rst", category="SH study"),
+    log:
+        "logs/figure6/figure6.log",
+    benchmark:
+        "results/benchmarks/figure6/figure6.tsv"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    script:
+        "../scripts/figure6.py"
+
+
+rule samples_needed:
+    input:
+        study="results/sh/study.npz",
+    output:
+        csv="reports/samples_needed.csv",
+        md=report("reports/samples_needed.md", caption="../report/samples_needed.rst", category="SH study"),
+    params:
+        degrees=SH["table_degrees"],
+    log:
+        "logs/samples_needed/samples_needed.log",
+    benchmark:
+        "results/benchmarks/samples_needed/samples_needed.tsv"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    script:
+        "../scripts/samples_needed.py"
+
+
+rule sh_reference_error:
+    input:
+        expand("results/sh/reference/{scene}.npz", scene=SCENES),
+    output:
+        csv="reports/sh_reference_error.csv",
+        md=report("reports/sh_reference_error.md", caption="../report/sh_reference_error.rst", category="SH study"),
+    params:
+        scenes=SCENES,
+        targets=SH["targets"],
+    log:
+        "logs/sh_reference_error/sh_reference_error.log",
+    benchmark:
+        "results/benchmarks/sh_reference_error/sh_reference_error.tsv"
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=5,
+    script:
+        "../scripts/sh_reference_error.py"
+
+
+rule rotation:
+    input:
+        f"resources/scenes/{SCENES[0]}.exr",
+    output:
+        csv="reports/rotation.csv",
+        md=report("reports/rotation.md", caption="../report/rotation.rst", category="SH study"),
+    params:
+        sh=SH,
+        scene=SCENES[0],
+        seed=config["seed"],
+        value=config["value"],
+    log:
+        "logs/rotation/rotation.log",
+    benchmark:
+        "results/benchmarks/rotation/rotation.tsv"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=10,
+    script:
+        "../scripts/rotation.py"
+
+
+rule claims_sh:
+    input:
+        figure6="reports/figure6.csv",
+        samples="reports/samples_needed.csv",
+        rotation="reports/rotation.csv",
+        paper=SH_PAPER,
+    output:
+        "reports/claims_sh.csv",
+    log:
+        "logs/claims_sh/claims_sh.log",
+    benchmark:
+        "results/benchmarks/claims_sh/claims_sh.tsv"
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=5,
+    script:
+        "../scripts/claims_sh.py"
+
+
+ALL_TARGETS += [
+    "reports/figure6.png",
+    "reports/figure6.md",
+    "reports/samples_needed.md",
+    "reports/sh_reference_error.md",
+    "reports/rotation.md",
+    "reports/claims_sh.csv",
+]
