@@ -14,6 +14,9 @@ learning:
   criteria: [mle, rmse]
   noise_ratio_bounds: [0.001, 3.0]
   eval_resolution: {width: 32, height: 16}
+  mean: gls
+  search: {grid: 4, levels: 2}
+  table3: {supports: [0.3, 0.6, 1.0], noise_ratios: 5, rmse_tolerance: 0.05, ll_tolerance: 0.02}
   figure4: {scene: arch, n: 200, grid: 7}
 regression:
   scene: arch
@@ -31,4 +34,19 @@ sh_study:
   n_max: 400
   n_tolerance: 0.1
   lsq_regularization: 1.0e-4
+  table_degrees: [2, 4, 8]
   rotation_check: {lmax: [4, 8], n: 200, rotations: 3}
+
+# Spectral analysis (Section 4.1, Figures 1 and 3): kernels as in the paper's figures.
+spectral:
+  kernels:
+    - {name: ks, ls: 0.2}
+    - {name: ks, ls: 0.5}
+    - {name: kp0, ls: 0.4}
+    - {name: kp0, ls: 1.0}
+    - {name: kp1, ls: 0.4}
+    - {name: kp1, ls: 1.0}
+    - {name: kgd, sg: 1.2}
+    - {name: kgd, sg: 1.5}
+  lmax: 400
+  slope_range: [100, 400]

@@ -29,6 +29,9 @@ learning:
   criteria: [mle, rmse]
   noise_ratio_bounds: [0.001, 3.0]
   eval_resolution: {width: 128, height: 64}
+  mean: gls
+  search: {grid: 5, levels: 3}
+  table3: {supports: [0.2, 0.3, 0.4, 0.5, 0.6, 0.8, 1.0], noise_ratios: 9, rmse_tolerance: 0.05, ll_tolerance: 0.02}
   figure4: {scene: arch, n: 4000, grid: 21}
 
 regression:
@@ -48,4 +51,19 @@ sh_study:
   n_max: 8000
   n_tolerance: 0.02
   lsq_regularization: 1.0e-4
+  table_degrees: [10, 30, 50]
   rotation_check: {lmax: [10, 30, 50], n: 2000, rotations: 10}
+
+# Spectral analysis (Section 4.1, Figures 1 and 3): kernels as in the paper's figures.
+spectral:
+  kernels:
+    - {name: ks, ls: 0.2}
+    - {name: ks, ls: 0.5}
+    - {name: kp0, ls: 0.4}
+    - {name: kp0, ls: 1.0}
+    - {name: kp1, ls: 0.4}
+    - {name: kp1, ls: 1.0}
+    - {name: kgd, sg: 1.2}
+    - {name: kgd, sg: 1.5}
+  lmax: 400
+  slope_range: [100, 400]

@@ -116,7 +116,53 @@ properties:
       eval_resolution:
         $ref: "#/definitions/resolution"
         default: {width: 128, height: 64}
-        description: Equirect grid on which the RMSE criterion compares reference and reconstruction.
+        description: >
+          Equirect grid on which the RMSE criterion compares reference and reconstruction
+          (default 128 x 64: twice the largest N, pixels finer than the N = 4000 sample spacing).
+      mean:
+        oneOf: [{type: string, enum: [gls, sample]}, {type: number}]
+        default: gls
+        description: "Constant prior mean f_c of the GP - gls (eq 11), sample (the sample mean) or a number."
+      search:
+        type: object
+        additionalProperties: false
+        default: {}
+        description: >
+          Shared lattice pattern search in (ln hyperparameter, ln noise ratio): a coarse grid of
+          `grid` points per axis (bounds included), then compass polls with the step halved
+          `levels` times; final step = ln(high/low) / ((grid - 1) 2^levels) per axis.
+        properties:
+          grid: {type: integer, minimum: 2, default: 5, description: "Coarse grid points per axis."}
+          levels: {type: integer, minimum: 0, default: 3, description: "Step halvings after the coarse grid."}
+      table3:
+        type: object
+        additionalProperties: false
+        default: {}
+        description: >
+          Rule for the recommended kp0/kp1 support (Table 3): the smallest candidate support whose
+          median RMSE and likelihood penalties against the learned optima stay within the tolerances.
+        properties:
+          supports:
+            type: array
+            items: {$ref: "#/definitions/positive_number"}
+            minItems: 1
+            default: [0.2, 0.3, 0.4, 0.5, 0.6, 0.8, 1.0]
+            description: Candidate supports ls of kp0/kp1.
+          noise_ratios:
+            type: integer
+            minimum: 3
+            default: 9
+            description: Log-spaced noise ratios over noise_ratio_bounds at which each support is profiled.
+          rmse_tolerance:
+            type: number
+            minimum: 0
+            default: 0.05
+            description: Largest median relative RMSE increase over the learned RMSE optimum.
+          ll_tolerance:
+            type: number
+            minimum: 0
+            default: 0.02
+            description: Largest median likelihood loss below the learned MLE optimum, nats per sample.
       figure4:
         type: object
         additionalProperties: false
@@ -178,3 +224,34 @@ properties:
           lmax: {type: array, items: {type: integer, minimum: 1}, default: [10, 30, 50], description: "Degrees checked."}
           n: {type: integer, minimum: 1, default: 2000, description: "Sample count."}
           rotations: {type: integer, minimum: 1, default: 10, description: "Random rotations timed."}
+  spectral:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: Spectral analysis of the kernels (Section 4.1, Figures 1 and 3).
+    properties:
+      kernels:
+        type: array
+        minItems: 1
+        description: "Kernels drawn, each {name: ks|kp0|kp1|kgd, ls: ...} or {name: kgd, sg: ...}."
+        default:
+          - {name: ks, ls: 0.2}
+          - {name: kp0, ls: 0.4}
+          - {name: kp1, ls: 0.4}
+          - {name: kgd, sg: 1.5}
+        items:
+          type: object
+          required: [name]
+          properties:
+            name: {$ref: "#/definitions/kernel_name"}
+            ls: {$ref: "#/definitions/positive_number"}
+            sg: {type: number, exclusiveMinimum: 1, exclusiveMaximum: 2}
+          additionalProperties: false
+      lmax: {type: integer, minimum: 10, default: 400, description: "Largest degree l drawn."}
+      slope_range:
+        type: array
+        items: {type: integer, minimum: 1}
+        minItems: 2
+        maxItems: 2
+        default: [100, 400]
+        description: "Degrees [lmin, lmax] over which the asymptotic slope beta is fitted."
