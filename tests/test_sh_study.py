@@ -9,7 +9,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from gpcore import claims, kernels, sh, sh_gp, sh_lsq, sh_study
+from gpcore import claims, kernels, sh, sh_gp, sh_lsq, sh_study, sh_tables
 from gpcore.equirect import EquirectLookup, pixel_directions
 from gpcore.sphere import directions_from_angles, fibonacci_sphere
 
@@ -210,37 +210,37 @@ def test_run_study_reports_every_combination(toy_study):
     found = res["status"][0] == 0
     np.testing.assert_array_less(res["er_at_gp_n"][0][found], np.broadcast_to(res["targets"], found.shape)[found] + 1e-300)
     assert len(res["evaluated_n"]) < len(res["lattice"])
-    summary = sh_study.study_summary(res, scenes)
+    summary = sh_tables.study_summary(res, scenes)
     assert summary["status_counts"]["gp"]["above_n_max"] == int((res["status"][0] == 2).sum()) >= 10
 
 
 def test_tables_keep_unreached_targets(toy_study):
     res, scenes = toy_study
-    fig6 = sh_study.figure6_table(res, scenes)
+    fig6 = sh_tables.figure6_table(res, scenes)
     per = fig6[fig6["scene"] != "mean"]
     assert len(per) == 2 * 5 * 3 and len(fig6) == len(per) + 5 * 3
     unreached = per[per["target"] == 1e-12]
     assert (unreached["status"] == "above_n_max").all() and unreached["E_ipi"].isna().all()
     ok = per[per["status"] == "found"]
     np.testing.assert_allclose(ok["E_ipi"], 100 * np.abs(ok["er_ipi"] - ok["er_gp"]) / ok["er_gp"])
-    samples = sh_study.samples_needed_table(res, scenes, [2, 5, 30])
+    samples = sh_tables.samples_needed_table(res, scenes, [2, 5, 30])
     assert sorted(samples["L"].unique()) == [2, 5]  # degrees above lmax skipped
     mean = samples[(samples["scene"] == "mean") & (samples["target"] == 1e-12)]
     assert mean["n_gp"].isna().all() and (mean["status_gp"] == "0 of 2 found").all()
-    md = sh_study.samples_markdown(samples, 20, 200)
+    md = sh_tables.samples_markdown(samples, 20, 200)
     assert ">200" in md and "0 of 2 found" in md
     rot = pd.DataFrame([{"L": 5, "rel_diff_eq35_vs_recursion": 1e-15, "rel_diff_eq35_vs_quadrature": 2e-15,
                          "ms_per_rotation_recursion": 2.0, "ms_per_rotation_eq35": 1.0}])
     paper = pd.read_csv(ROOT / "reports" / "paper_values" / "figure6.csv")
-    cl = sh_study.sh_claims(fig6, samples, rot, paper)
+    cl = sh_tables.sh_claims(fig6, samples, rot, paper)
     assert set(cl["verdict"]) <= set(claims.VERDICTS)
     assert set(claims.CLAIM_COLUMNS) <= set(cl.columns)
     # the paper's L = 30 / L = 50 rows cannot be evaluated at lmax = 5: said so, not dropped
     assert (cl[cl["claim"].str.startswith("figure6.E_ipi.L30")]["verdict"] == "not evaluated").all()
     assert cl.loc[cl["claim"] == "rotation.eq35_equals_wigner", "verdict"].item() == "reproduced"
-    text = sh_study.figure6_markdown(fig6, paper)
+    text = sh_tables.figure6_markdown(fig6, paper)
     assert "18.5" in text and "215" in text
-    fig = sh_study.figure6_plot(fig6, paper)
+    fig = sh_tables.figure6_plot(fig6, paper)
     assert len(fig.axes) == 2
 
 

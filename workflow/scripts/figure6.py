@@ -2,16 +2,16 @@
 import numpy as np
 import pandas as pd
 
-from gpcore import sh_study
+from gpcore import sh_tables
 from gpcore.io import atomic_write_text, save_figure, script_logging
 
 log = script_logging(snakemake)
 res = dict(np.load(snakemake.input.study))
-table = sh_study.figure6_table(res, list(res["scenes"]))
+table = sh_tables.figure6_table(res, list(res["scenes"]))
 paper = pd.read_csv(snakemake.input.paper)
-fig = sh_study.figure6_plot(table, paper)
+fig = sh_tables.figure6_plot(table, paper)
 for key in ("png", "pdf"):
     save_figure(fig, snakemake.output[key])
 atomic_write_text(snakemake.output.csv, table.to_csv(index=False))
-atomic_write_text(snakemake.output.md, sh_study.figure6_markdown(table, paper))
+atomic_write_text(snakemake.output.md, sh_tables.figure6_markdown(table, paper))
 log.info("figure 6: %d rows, %d scene-mean rows", len(table), int((table["scene"] == "mean").sum()))

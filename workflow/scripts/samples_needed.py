@@ -1,12 +1,12 @@
 """Samples needed by GP, IPI and least squares to reach each target Er, at the table degrees."""
 import numpy as np
 
-from gpcore import sh_study
+from gpcore import sh_tables
 from gpcore.io import atomic_write_text, script_logging
 
 log = script_logging(snakemake)
 res = dict(np.load(snakemake.input.study))
-table = sh_study.samples_needed_table(res, list(res["scenes"]), snakemake.params.degrees)
+table = sh_tables.samples_needed_table(res, list(res["scenes"]), snakemake.params.degrees)
 atomic_write_text(snakemake.output.csv, table.to_csv(index=False))
-atomic_write_text(snakemake.output.md, sh_study.samples_markdown(table, int(res["lattice"][0]), int(res["lattice"][-1])))
+atomic_write_text(snakemake.output.md, sh_tables.samples_markdown(table, int(res["lattice"][0]), int(res["lattice"][-1])))
 log.info("samples needed: %d rows", len(table))

@@ -5,7 +5,7 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 
 from data_synth.exr import read_values
-from gpcore import kernels, sh_study
+from gpcore import kernels, sh_study, sh_tables
 from gpcore.equirect import EquirectLookup
 from gpcore.io import atomic_savez, atomic_write_json, provenance, script_logging
 
@@ -18,7 +18,7 @@ study = sh_study.SHStudy(kernels.make(c["kernel"], **c["hyper"]), c["noise_ratio
                          sh_study.rotation_angles(p.seed, c["rotations"]), lookups, refs, c["lsq_regularization"])
 res = sh_study.run_study(study, c["n_min"], c["n_max"], c["n_tolerance"], c["targets"],
                          degrees=c["table_degrees"], log=log.info)
-info = sh_study.study_summary(res, p.scenes)
+info = sh_tables.study_summary(res, p.scenes)
 info["provenance"] = provenance(p.config)
 atomic_savez(snakemake.output.npz, scenes=np.array(p.scenes), methods=np.array(sh_study.METHODS),
              angles=study.angles, provenance=json.dumps(info["provenance"]), **res)

@@ -2,14 +2,14 @@
 import numpy as np
 import pandas as pd
 
-from gpcore import sh_study
+from gpcore import sh_tables
 from gpcore.io import atomic_write_text, script_logging
 
 log = script_logging(snakemake)
 rows = []
 for scene, path in zip(snakemake.params.scenes, snakemake.input):
     ref = np.load(path)
-    rows.append(sh_study.reference_error_row(scene, ref["coefficients"], ref["exact"], ref["n"], snakemake.params.targets))
+    rows.append(sh_tables.reference_error_row(scene, ref["coefficients"], ref["exact"], ref["n"], snakemake.params.targets))
 table = pd.DataFrame(rows)
 atomic_write_text(snakemake.output.csv, table.to_csv(index=False))
 atomic_write_text(snakemake.output.md, "# Error of the QMC reference coefficients\n\n" + table.to_markdown(index=False, floatfmt=".3g") + "\n")
