@@ -1,0 +1,129 @@
+"""Our batched learner against scikit-learn's GaussianProcessRegressor on the same ks (RBF) datasets.
+
+For each N (default 1000, 2000, 4000) the datasets are every scene x rotation of the
+sample sets (``--workdir`` holding ``results/samples/{scene}/N{n}_r{r}.npz`` from the
+workflow; otherwise the scenes are generated here at 512 x 256 and sampled the same way).
+
+* ours: :func:`gpcore.learning.learn` (MLE only, ks) over *all* datasets at once -- one
+  Cholesky per hyperparameter point serving every dataset; time per dataset = wall / D.
+* scikit-learn: ``ConstantKernel * RBF + WhiteKernel`` (the same model: ``sigma_f^2 ks(ls)``
+  plus noise ``sigma_n^2 = sn'^2 sigma_f^2``, chordal distance = Euclidean distance of the
+  unit vectors), ``n_restarts_optimizer=0``, fitted to ``t - mean(t)`` (our ``mean="sample"``),
+  started from the point our search starts refining from (its best coarse-grid point, with
+  ``sigma_f^2`` of eq 24 there), on ``--sk-datasets`` datasets per N.
+
+Printed per N: seconds per dataset for both, the speed-up, and the profiled likelihood
+(eq 25, evaluated by gpcore at each method's optimum) reached: ours minus sklearn's (>= 0
+means ours is at least as good). Target: >= 10x faster at equal or better likelihood.
+
+    .venv/bin/python benchmarks/bench_learning.py --workdir /tmp/paper --n 1000 2000 4000
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+import numpy as np
+from threadpoolctl import threadpool_limits
+
+from gpcore import kernels, sphere
+from gpcore.batch import Datasets, SharedEvaluator, load_sample_sets
+from gpcore.learning import learn
+from gpcore.likelihood import profiled_log_likelihood
+
+SCENES = ["arch", "sun_sky", "overcast", "studio", "window_room", "warehouse_lamps", "night_city", "forest_canopy"]
+
+
+def datasets(n, workdir, rotations, seed=2022):
+    root = Path(workdir) if workdir else None
+    files = [(s, root / f"results/samples/{s}/N{n}_r{r}.npz") for s in SCENES for r in range(rotations)] if root else []
+    if files and all(p.exists() for _, p in files):
+        return load_sample_sets([p for _, p in files], [s for s, _ in files])
+    from data_synth import scenes as synth
+    from gpcore.equirect import EquirectLookup, luminance
+
+    T, R, labels = [], [], []
+    for i, s in enumerate(SCENES):
+        look = EquirectLookup(luminance(synth.generate(s, 512, 256, seed + i)))
+        for r in range(rotations):
+            dirs, rot = sphere.rotated_fibonacci_set(n, seed, r)
+            T.append(look(dirs))
+            R.append(rot)
+            labels.append((s, r))
+    return Datasets(sphere.fibonacci_sphere(n), np.column_stack(T), np.stack(R), labels)
+
+
+def sklearn_fit(X, t, ls0, sn0, bounds):
+    from sklearn.gaussian_process import GaussianProcessRegressor
+    from sklearn.gaussian_process.kernels import RBF, ConstantKernel, WhiteKernel
+
+    from gpcore.regression import GaussianProcess
+
+    y = t - t.mean()
+    sf2 = GaussianProcess(kernels.make("ks", ls=ls0), sn0, mean="sample").fit(X, t).sigma_f2
+    k = (ConstantKernel(sf2, (1e-8 * sf2, 1e8 * sf2)) * RBF(ls0, bounds)
+         + WhiteKernel(sn0**2 * sf2, (1e-12 * sf2, 1e4 * sf2)))
+    t0 = time.perf_counter()
+    gp = GaussianProcessRegressor(k, n_restarts_optimizer=0, normalize_y=False, random_state=0).fit(X, y)
+    dt = time.perf_counter() - t0
+    p = gp.kernel_.get_params()
+    sf2, ls, sn2 = p["k1__k1__constant_value"], p["k1__k2__length_scale"], p["k2__noise_level"]
+    return dt, float(ls), float(np.sqrt(sn2 / sf2))
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--workdir", default=None, help="workflow directory with results/samples (else generate)")
+    ap.add_argument("--n", type=int, nargs="+", default=[1000, 2000, 4000])
+    ap.add_argument("--rotations", type=int, default=5)
+    ap.add_argument("--sk-datasets", type=int, default=2, help="datasets per N fitted by scikit-learn")
+    ap.add_argument("--threads", type=int, default=1, help="BLAS threads for both")
+    ap.add_argument("--grid", type=int, default=5)
+    ap.add_argument("--levels", type=int, default=3)
+    args = ap.parse_args()
+    bounds = kernels.DEFAULT_BOUNDS["ks"]["ls"]
+    print(f"{'N':>5} {'D':>3} {'ours s/dataset':>15} {'sklearn s/dataset':>18} {'speed-up':>9} "
+          f"{'lnp ours - sklearn (min, median)':>34}")
+    with threadpool_limits(args.threads):
+        for n in args.n:
+            data = datasets(n, args.workdir, args.rotations)
+            D = data.targets.shape[1]
+            ev = SharedEvaluator("ks", data, mean="sample")
+            res = learn(ev, criteria=("mle",), grid=args.grid, levels=args.levels)
+            ours = res.meta["seconds"] / D
+            pts = res.memo_arrays()
+            picks = np.linspace(0, D - 1, min(args.sk_datasets, D)).round().astype(int)
+            times, gaps = [], []
+            for d in picks:
+                X = data.X @ data.rotations[d].T
+                t = data.targets[:, d]
+                start = _coarse_start(res, pts, d, args.grid, bounds)
+                dt, ls, sn = sklearn_fit(X, t, *start, bounds)
+                rec = res.records[d]
+                k = kernels.make("ks", ls=ls)
+                ll_sk = profiled_log_likelihood(k, sn, X, t, mean="sample")
+                times.append(dt)
+                gaps.append(rec["log_likelihood"] - ll_sk)
+                print(f"      dataset {data.labels[d]}: ours ls={rec['value']:.4g} sn'={rec['noise_ratio']:.4g} "
+                      f"lnp={rec['log_likelihood']:.3f}{' (flagged)' if rec['flagged'] else ''}; sklearn "
+                      f"ls={ls:.4g} sn'={sn:.4g} lnp={ll_sk:.3f} in {dt:.1f} s (start ls={start[0]:.3g}, "
+                      f"sn'={start[1]:.3g})", flush=True)
+            sk = float(np.mean(times))
+            print(f"{n:>5} {D:>3} {ours:>15.3f} {sk:>18.2f} {sk / ours:>9.1f} "
+                  f"{min(gaps):>16.3f} {np.median(gaps):>16.3f}", flush=True)
+
+
+def _coarse_start(res, pts, d, grid, bounds):
+    """The best coarse-grid point of dataset d (where our compass refinement started)."""
+    lv = np.linspace(np.log(bounds[0]), np.log(bounds[1]), grid)
+    nb = res.meta["bounds"]["noise_ratio"]
+    ln = np.linspace(np.log(nb[0]), np.log(nb[1]), grid)
+    on = np.isclose(np.log(pts["v"])[:, None], lv).any(1) & np.isclose(np.log(pts["noise_ratio"])[:, None], ln).any(1)
+    i = np.flatnonzero(on)[np.argmax(pts["ll"][on, d])]
+    return float(pts["v"][i]), float(pts["noise_ratio"][i])
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,316 @@
+"""A batch of datasets on one point set, evaluated with one factorisation per hyperparameter point.
+
+At a given ``N`` every dataset -- scene ``s`` sampled at the rotated Fibonacci
+set ``R_r x_i`` -- lives, in the base frame, on the *same* points ``x_i``
+(rotations preserve distances). So ``Q' = K(v) + sn'^2 I`` at a hyperparameter
+point ``(v, sn')`` (``v`` = ``ls`` or ``sg``) is the same for all scenes and
+rotations, and one guarded Cholesky serves every dataset.
+
+* :class:`Datasets` holds the ``D`` datasets (targets ``(n, D)``, rotation and
+  ``(scene, r)`` label per dataset) and, for the RMSE criterion, the world pixel
+  directions of an equirect evaluation grid, the reference (each dataset's scene
+  there) and the pixel solid angles.
+* :class:`SharedEvaluator` gives, at a batch of points, every dataset's
+  profiled log likelihood (eq 25, :func:`gpcore.likelihood.
+  profiled_log_likelihood_from_factor`) and, where asked, the plain and the
+  solid-angle-weighted RMSE of the reconstruction (eq 13). The chordal
+  distance matrix is computed once; ``K(v)`` once per ``v`` of a batch.
+
+Reconstruction in the base frame: dataset ``(s, r)`` observes ``f_s(R_r x_i)``,
+so its eq 13 prediction at a world pixel ``p`` is ``f_c + k(R_r^T p, X) alpha``.
+The cross distances ``|R_r^T p - x_i|`` are cached once per distinct rotation
+(unless they would exceed ``cache_bytes``; then they are recomputed per block);
+the cross kernel is evaluated in cache-sized row blocks (3-8x faster than 64 MB
+blocks here), once per ``v`` and rotation, and applied to the ``alpha`` of
+every scene and noise ratio of that ``v`` in one product.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+
+from . import kernels as _kernels
+from .equirect import EquirectLookup, pixel_directions, pixel_solid_angles
+from .likelihood import profiled_log_likelihood_from_factor
+from .linalg import CholeskyError, guarded_cholesky
+from .metrics import rmse as _rmse
+from .regression import check_mean, whitened_residuals
+from .sphere import check_unit_vectors, chordal_distances, fibonacci_sphere
+
+__all__ = ["Datasets", "eval_grid", "load_sample_sets", "PointValues", "SharedEvaluator"]
+
+# cross-kernel row block: ~256k elements (2 MB) stays in cache
+_BLOCK_ELEMENTS = 262_144
+
+
+# ------------------------------------------------------------------ datasets
+@dataclass(frozen=True)
+class Datasets:
+    """``D`` datasets on one base point set, with what the RMSE criterion needs.
+
+    ``X`` (n, 3): base-frame directions (the Fibonacci set); ``targets`` (n, D):
+    dataset ``d`` observed at world directions ``X @ rotations[d].T``;
+    ``labels``: one ``(scene, r)`` per dataset. Optional (all or none):
+    ``eval_dirs`` (P, 3) world pixel directions, ``reference`` (P, D) the
+    scene of each dataset there, ``weights`` (P,) pixel solid angles.
+    """
+
+    X: np.ndarray
+    targets: np.ndarray
+    rotations: np.ndarray
+    labels: list
+    eval_dirs: np.ndarray | None = None
+    reference: np.ndarray | None = None
+    weights: np.ndarray | None = None
+
+    def __post_init__(self):
+        X = check_unit_vectors(self.X, "X")
+        n = len(X)
+        T = np.asarray(self.targets, dtype=np.float64)
+        if T.ndim != 2 or T.shape[0] != n or T.shape[1] == 0:
+            raise ValueError(f"targets must have shape ({n}, D) with D >= 1, got {T.shape}")
+        if not np.isfinite(T).all():
+            raise ValueError(f"targets have {int((~np.isfinite(T)).sum())} non-finite value(s)")
+        D = T.shape[1]
+        R = np.asarray(self.rotations, dtype=np.float64)
+        if R.shape != (D, 3, 3):
+            raise ValueError(f"rotations must have shape ({D}, 3, 3), got {R.shape}")
+        if len(self.labels) != D:
+            raise ValueError(f"labels must have {D} entries, got {len(self.labels)}")
+        spread = np.ptp(T, axis=0) <= 1e-12 * np.max(np.abs(T), axis=0)
+        if spread.any():
+            bad = [self.labels[d] for d in np.flatnonzero(spread)]
+            raise ValueError(f"dataset(s) {bad} are constant: the profiled likelihood (eq 25) is unbounded")
+        given = [a is not None for a in (self.eval_dirs, self.reference, self.weights)]
+        if any(given) and not all(given):
+            raise ValueError("eval_dirs, reference and weights go together: give all three or none")
+        if all(given):
+            P = check_unit_vectors(self.eval_dirs, "eval_dirs")
+            ref = np.asarray(self.reference, dtype=np.float64)
+            w = np.asarray(self.weights, dtype=np.float64)
+            if ref.shape != (len(P), D) or not np.isfinite(ref).all():
+                raise ValueError(f"reference must be finite with shape ({len(P)}, {D}), got {ref.shape}")
+            if w.shape != (len(P),) or not np.isfinite(w).all() or np.any(w < 0):
+                raise ValueError(f"weights must be finite, >= 0, shape ({len(P)},), got {w.shape}")
+
+    @property
+    def n(self) -> int:
+        return len(self.X)
+
+    @property
+    def has_rmse(self) -> bool:
+        return self.eval_dirs is not None
+
+    def subset(self, columns) -> "Datasets":
+        """The datasets ``columns`` only (e.g. one scene and rotation for Figure 4)."""
+        c = list(columns)
+        return Datasets(self.X, self.targets[:, c], self.rotations[c], [self.labels[i] for i in c],
+                        self.eval_dirs, None if self.reference is None else self.reference[:, c], self.weights)
+
+
+def eval_grid(resolution) -> tuple[np.ndarray, np.ndarray]:
+    """``(directions (H*W, 3), solid angles (H*W,))`` of the equirect evaluation grid.
+
+    ``resolution`` is ``{"width": W, "height": H}`` with ``W = 2 H``.
+    """
+    w, h = int(resolution["width"]), int(resolution["height"])
+    if w != 2 * h or h < 1:
+        raise ValueError(f"eval resolution must have width = 2 x height >= 2, got {w}x{h}")
+    return pixel_directions(h, w).reshape(-1, 3), pixel_solid_angles(h, w).reshape(-1)
+
+
+def load_sample_sets(paths, scenes, maps=None, resolution=None) -> Datasets:
+    """Datasets from sample files ``results/samples/{scene}/N{n}_r{r}.npz``.
+
+    ``paths[i]`` belongs to scene ``scenes[i]``. Checks that every file has the
+    same ``n`` and that ``dirs == fibonacci_sphere(n) @ rotation.T`` (the shared
+    base frame the learner relies on). With ``maps`` (scene -> (H, W) value
+    map) and ``resolution``, adds the RMSE reference: each scene looked up
+    (bilinear, :class:`gpcore.equirect.EquirectLookup`) at the pixel centres.
+    """
+    if len(paths) != len(scenes) or not paths:
+        raise ValueError("need one scene name per sample file, and at least one file")
+    targets, rotations, labels, base = [], [], [], None
+    for path, scene in zip(paths, scenes):
+        with np.load(path) as z:
+            dirs, values, R, r = z["dirs"], z["values"], z["rotation"], int(z["r"])
+        if base is None:
+            base = fibonacci_sphere(len(dirs))
+        if dirs.shape != base.shape:
+            raise ValueError(f"{path}: {len(dirs)} samples, expected {len(base)} like the other files")
+        err = np.abs(dirs - base @ R.T).max()
+        if err > 1e-9:
+            raise ValueError(f"{path}: dirs are not the Fibonacci set rotated by 'rotation' (max error {err:.3g})")
+        targets.append(values)
+        rotations.append(R)
+        labels.append((scene, r))
+    extra = {}
+    if maps is not None:
+        P, w = eval_grid(resolution)
+        lookups = {s: EquirectLookup(maps[s]) for s in set(scenes)}
+        values = {s: lk(P) for s, lk in lookups.items()}
+        extra = dict(eval_dirs=P, weights=w, reference=np.column_stack([values[s] for s, _ in labels]))
+    return Datasets(base, np.column_stack(targets), np.stack(rotations), labels, **extra)
+
+
+# ------------------------------------------------------------------ evaluation
+@dataclass
+class PointValues:
+    """Objectives of every dataset at one hyperparameter point.
+
+    ``ll`` (D,) profiled log likelihood (eq 25; ``-inf`` if the factorisation
+    failed), ``rmse``/``rmse_sa`` (D,) plain and solid-angle-weighted RMSE or
+    ``None`` when not asked; ``relative_jitter`` of the guarded Cholesky.
+    """
+
+    v: float
+    noise_ratio: float
+    ll: np.ndarray
+    rmse: np.ndarray | None = None
+    rmse_sa: np.ndarray | None = None
+    relative_jitter: float = 0.0
+    failed: bool = False
+    seconds: float = 0.0
+
+
+class SharedEvaluator:
+    """All datasets' objectives at hyperparameter points; one factorisation per point.
+
+    Parameters
+    ----------
+    kernel : str
+        ``ks``, ``kp0``, ``kp1`` or ``kgd``.
+    data : Datasets
+    mean : "gls", "sample" or float
+        Constant prior mean ``f_c`` (as :class:`gpcore.regression.GaussianProcess`).
+    cache_bytes : float
+        Largest memory for the cached cross distances (``8 P n`` bytes per
+        distinct rotation); beyond it they are recomputed block by block.
+    """
+
+    def __init__(self, kernel: str, data: Datasets, mean="gls", cache_bytes=3e9):
+        if kernel not in _kernels.HYPER_NAMES:
+            raise ValueError(f"unknown kernel {kernel!r}; expected one of {', '.join(_kernels.KERNEL_NAMES)}")
+        self.kernel_name, self.data, self.mean = kernel, data, check_mean(mean)
+        self.param = _kernels.HYPER_NAMES[kernel]
+        self.distances = chordal_distances(data.X)
+        self.factorizations = 0
+        self.rmse_passes = 0
+        self._groups = []
+        if data.has_rmse:
+            R = data.rotations
+            for d in range(len(R)):
+                for members in self._groups:
+                    if np.array_equal(R[members[0]], R[d]):
+                        members.append(d)
+                        break
+                else:
+                    self._groups.append([d])
+        # world pixels p in the base frame of each rotation: rows of P @ R are (R^T p)^T
+        self._pixels = [data.eval_dirs @ R[m[0]] for m in self._groups]
+        cache = 8.0 * data.n * sum(len(p) for p in self._pixels) <= cache_bytes
+        self._cross = [chordal_distances(p, data.X) if cache else None for p in self._pixels]
+
+    def kernel(self, v: float) -> _kernels.Kernel:
+        return _kernels.make(self.kernel_name, **{self.param: v})
+
+    def evaluate(self, points, with_rmse) -> list:
+        """:class:`PointValues` for each ``(v, noise_ratio)`` of ``points``.
+
+        ``with_rmse[i]`` asks for the RMSEs at point ``i`` (needs RMSE data).
+        Points sharing ``v`` share ``K(v)`` and one cross-kernel pass; when a
+        ``v`` has a pass anyway, every point of that ``v`` gets its RMSEs (the
+        extra columns cost little next to the pass and save refactorising later).
+        """
+        points = [(float(v), float(s)) for v, s in points]
+        with_rmse = [bool(w) for w in with_rmse]
+        if len(with_rmse) != len(points):
+            raise ValueError("with_rmse needs one flag per point")
+        if any(with_rmse) and not self.data.has_rmse:
+            raise ValueError("RMSE asked but the datasets carry no eval_dirs/reference")
+        T, n = self.data.targets, self.data.n
+        out = [None] * len(points)
+        by_v: dict = {}
+        for i, (v, _) in enumerate(points):
+            by_v.setdefault(v, []).append(i)
+        for v, idx in by_v.items():
+            kern = self.kernel(v)
+            t0 = time.perf_counter()
+            K = np.empty((n, n))
+            _kernel_blocks(kern, self.distances, out=K)  # = covariance_matrix(kern, 0, distances=...)
+            t_k = (time.perf_counter() - t0) / len(idx)
+            rmse_here = any(with_rmse[i] for i in idx)
+            alphas = {}
+            for i in idx:
+                t0 = time.perf_counter()
+                sn = points[i][1]
+                Q = K.copy()
+                Q.flat[:: n + 1] += sn * sn
+                try:
+                    fact = guarded_cholesky(Q, context=f"kernel {kern!r}, noise_ratio={sn:g}, n={n}")
+                except CholeskyError:
+                    out[i] = PointValues(v, sn, np.full(T.shape[1], -np.inf), failed=True)
+                    if rmse_here:
+                        out[i].rmse = out[i].rmse_sa = np.full(T.shape[1], np.inf)
+                    continue
+                del Q
+                self.factorizations += 1
+                ll = np.atleast_1d(profiled_log_likelihood_from_factor(fact, T, self.mean))
+                out[i] = PointValues(v, sn, ll, relative_jitter=fact.info.relative_jitter)
+                if rmse_here:
+                    w = whitened_residuals(fact, T, self.mean)
+                    alpha = scipy.linalg.solve_triangular(fact.L, w.z, lower=True, trans="T", check_finite=False)
+                    alphas[i] = (alpha * w.scale, w.mean_value)
+                out[i].seconds = time.perf_counter() - t0 + t_k
+            if alphas:
+                t0 = time.perf_counter()
+                self._rmse_pass(kern, alphas, out)
+                dt = (time.perf_counter() - t0) / len(alphas)
+                for i in alphas:
+                    out[i].seconds += dt
+        return out
+
+    def _rmse_pass(self, kern, alphas, out):
+        """Eq 13 at the rotated eval grid for every (noise ratio, dataset) of one ``v``."""
+        self.rmse_passes += 1
+        data, keys = self.data, list(alphas)
+        D, n = data.targets.shape[1], data.n
+        rm = {i: np.empty(D) for i in keys}
+        rs = {i: np.empty(D) for i in keys}
+        for members, pixels, cross in zip(self._groups, self._pixels, self._cross):
+            A = np.concatenate([alphas[i][0][:, members] for i in keys], axis=1)
+            pred = _kernel_blocks(kern, cross, right=A, pixels=pixels, X=data.X)
+            pred += np.concatenate([alphas[i][1][members] for i in keys])
+            ref = np.tile(data.reference[:, members], len(keys))
+            e, e_sa = _rmse(pred, ref), _rmse(pred, ref, data.weights)
+            m = len(members)
+            for j, i in enumerate(keys):
+                rm[i][members] = e[j * m : (j + 1) * m]
+                rs[i][members] = e_sa[j * m : (j + 1) * m]
+        for i in keys:
+            out[i].rmse, out[i].rmse_sa = rm[i], rs[i]
+
+
+def _kernel_blocks(kern, r, *, out=None, right=None, pixels=None, X=None):
+    """``k(r)`` (into ``out``) or ``k(r) @ right``, in row blocks of ~256k elements that stay in cache.
+
+    ``r`` is a distance matrix, or ``None`` to compute each block's distances
+    from ``pixels`` and ``X``. With ``out``, this is ``K`` of
+    :func:`gpcore.regression.covariance_matrix` with zero noise (its diagonal
+    is ``k(0) = 1`` exactly, ``r_ii = 0``), 3-4x faster than 32 MB blocks here.
+    """
+    rows, cols = (len(r), r.shape[1]) if r is not None else (len(pixels), len(X))
+    block = max(1, _BLOCK_ELEMENTS // cols)
+    res = np.empty((rows, right.shape[1])) if right is not None else out
+    for s in range(0, rows, block):
+        rb = r[s : s + block] if r is not None else chordal_distances(pixels[s : s + block], X)
+        kb = kern(rb)
+        if right is not None:
+            res[s : s + block] = kb @ right
+        else:
+            res[s : s + block] = kb
+    return res

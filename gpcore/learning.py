@@ -1,0 +1,379 @@
+"""Batched hyperparameter learning (Section 5.1, Table 2) around one shared factorisation.
+
+:func:`learn` runs one bounded pattern search per (dataset, criterion) in
+``(ln v, ln sn')`` (``v`` = ``ls`` or ``sg``) on a shared nested lattice
+(:mod:`gpcore.search`): a coarse grid evaluated for everyone, then compass
+polls whose union is de-duplicated and evaluated once per round, everything
+memoised. One evaluation is one guarded Cholesky of ``K(v) + sn'^2 I`` that
+gives the objectives of *all* datasets of the ``(kernel, N)`` and both criteria
+(:class:`gpcore.batch.SharedEvaluator`). Bounds: ``kernel.bounds`` for ``v``,
+``learning.noise_ratio_bounds`` for ``sn'``.
+
+Criteria. ``mle`` maximises the profiled likelihood (eq 25). ``rmse``
+minimises the plain pixel RMSE (the paper's image RMSE) between the reference
+-- the scene at the pixel centres of the ``learning.eval_resolution`` equirect
+grid -- and the eq 13 reconstruction there; the solid-angle-weighted RMSE is
+reported beside it. Default evaluation grid 128 x 64 = 8192 pixels: twice the
+largest N, pixel spacing 2.8 deg at the equator against 3.2 deg between N =
+4000 samples, so the RMSE sees the reconstruction *between* the samples; a
+finer grid costs proportionally more per RMSE evaluation.
+
+A record per (dataset, criterion) gives the optimum, the objective there, the
+likelihood (always) and the RMSEs (when evaluated) there, polls and attributed
+evaluations and time, convergence, per-parameter ``at_lower``/``at_upper``
+flags, the objective's spread over the final stencil per axis (``flat`` when it
+is below ``flat_rtol`` relative: the white-noise limit ``ls -> 0``, where
+``K -> I`` and eq 25 no longer depends on ``sn'``, shows up as flat *and* at
+the lower ``ls`` bound), the jitter of the factorisation at the optimum and
+the largest over its final stencil, and ``white_noise_gain``: eq 25 at the
+optimum minus eq 25 of the white-noise model ``Q' = I`` (an MLE optimum less
+than ``white_noise_nats`` above it is flagged ``white_noise``). ``flagged`` is
+true for any bound hit, flat objective, white-noise MLE or unconverged search;
+``flagged_value``/``flagged_noise_ratio`` say which learned parameter must not
+enter an average (:func:`parameter_flags`): tables must not average those silently.
+
+:func:`grid_evaluate` (Figure 4) and :func:`support_profile` (the Table 3 rule
+for kp0/kp1: the best noise ratio and objective at fixed supports) evaluate
+product grids with the same evaluator.
+
+Workflow note: all scenes and rotations of a ``(kernel, N)`` are learned in one
+job, so that job reruns when *any* scene changes -- the price of sharing the
+factorisations.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import kernels as _kernels
+from .batch import SharedEvaluator
+from .likelihood import profiled_log_likelihood_from_factor
+from .linalg import CholeskyError, guarded_cholesky
+from .search import Lattice, lattice_search
+
+__all__ = [
+    "CRITERIA",
+    "LearningResult",
+    "learn",
+    "RECORD_FIELDS",
+    "check_records",
+    "grid_evaluate",
+    "support_profile",
+    "parabolic_minimum",
+    "grid_around",
+    "parameter_flags",
+]
+
+CRITERIA = ("mle", "rmse")
+
+#: fields every result record carries (and the table scripts check)
+RECORD_FIELDS = ("kernel", "n", "scene", "r", "criterion", "param", "value", "noise_ratio",
+                 "objective", "log_likelihood", "white_noise_gain", "converged", "flagged",
+                 "white_noise", "at_lower", "at_upper", "flat")
+
+
+# ------------------------------------------------------------------ the learner
+@dataclass
+class LearningResult:
+    """Records (one dict per dataset and criterion), run metadata and every evaluated point."""
+
+    records: list
+    meta: dict
+    points: dict = field(repr=False, default_factory=dict)
+
+    def memo_arrays(self) -> dict:
+        """Evaluated points as arrays: ``v, noise_ratio, ll (m, D), rmse, rmse_sa (NaN = not evaluated)``."""
+        pts = list(self.points.values())
+        D = len(pts[0].ll) if pts else 0
+        nan = np.full(D, np.nan)
+        return {
+            "v": np.array([p.v for p in pts]),
+            "noise_ratio": np.array([p.noise_ratio for p in pts]),
+            "ll": np.array([p.ll for p in pts]).reshape(len(pts), D),
+            "rmse": np.array([nan if p.rmse is None else p.rmse for p in pts]).reshape(len(pts), D),
+            "rmse_sa": np.array([nan if p.rmse_sa is None else p.rmse_sa for p in pts]).reshape(len(pts), D),
+            "rmse_evaluated": np.array([p.rmse is not None for p in pts], dtype=bool),
+            "relative_jitter": np.array([p.relative_jitter for p in pts]),
+        }
+
+
+def learn(evaluator: SharedEvaluator, criteria=CRITERIA, *, bounds=None, noise_ratio_bounds=(1e-3, 3.0),
+          grid=5, levels=3, ftol=1e-6, flat_rtol=1e-8, white_noise_nats=3.0, max_rounds=200, jump=True,
+          polish=("mle",),
+          progress=None) -> LearningResult:
+    """Learn ``(v, sn')`` per dataset by each criterion, sharing every factorisation.
+
+    ``criteria``: ``"mle"`` maximises eq 25, ``"rmse"`` minimises the plain pixel
+    RMSE of eq 13 on the evaluation grid. ``bounds``: ``(low, high)`` of ``v``
+    (default ``kernels.DEFAULT_BOUNDS``); ``noise_ratio_bounds`` likewise.
+    ``grid`` coarse points per axis (int or pair), ``levels`` step halvings:
+    the final lattice step is ``ln(high / low) / ((grid - 1) 2^levels)`` per
+    axis. ``ftol`` relative improvement to move; ``flat_rtol`` relative
+    stencil spread under which an axis counts as flat (and a search stops).
+    ``polish``: criteria whose searches end with one off-lattice step to the
+    vertex of a parabola through their final stencil (default MLE only: the
+    likelihood is sharply peaked -- its curvature grows with N -- so lattice
+    quantisation costs it most, while an RMSE polish point would cost a
+    cross-kernel pass each for flat objectives).
+    ``white_noise_nats``: an MLE optimum whose eq 25 exceeds that of the
+    white-noise model ``Q' = I`` by less than this is flagged ``white_noise``
+    (default 3: the likelihood-ratio test of 2 extra parameters at 95 %,
+    ``2 x 3 < chi2_2(0.95) = 5.99``, cannot tell it from white noise).
+    """
+    criteria = tuple(criteria)
+    bad = [c for c in criteria if c not in CRITERIA]
+    if bad or not criteria:
+        raise ValueError(f"criteria must be a non-empty subset of {CRITERIA}, got {criteria}")
+    if "rmse" in criteria and not evaluator.data.has_rmse:
+        raise ValueError("criterion 'rmse' needs datasets with eval_dirs/reference")
+    name, param = evaluator.kernel_name, evaluator.param
+    lo, hi = bounds if bounds is not None else _kernels.DEFAULT_BOUNDS[name][param]
+    nlo, nhi = noise_ratio_bounds
+    for what, a, b in ((param, lo, hi), ("noise_ratio", nlo, nhi)):
+        if not (0 < a < b and np.isfinite(b)):
+            raise ValueError(f"bounds of {what} must satisfy 0 < low < high < inf, got ({a}, {b})")
+    g = (grid, grid) if np.isscalar(grid) else tuple(grid)
+    lattice = Lattice((np.log(lo), np.log(nlo)), (np.log(hi), np.log(nhi)), g, levels)
+    D = evaluator.data.targets.shape[1]
+    points: dict = {}
+
+    def evaluate(requests):
+        keys = list(requests)
+        xy = np.exp(lattice.coords(np.array(keys)))
+        vals = evaluator.evaluate([tuple(p) for p in xy], ["rmse" in requests[k] for k in keys])
+        out = {}
+        for k, pv in zip(keys, vals):
+            old = points.get(k)
+            if old is not None and old.rmse is not None and pv.rmse is None:
+                pv.rmse, pv.rmse_sa = old.rmse, old.rmse_sa
+            points[k] = pv
+            out[(k, "mle")] = -pv.ll
+            if pv.rmse is not None:
+                out[(k, "rmse")] = pv.rmse
+        return out
+
+    # the white-noise model Q' = I (the ls -> 0 limit of eq 25): an MLE optimum must beat it clearly
+    eye = guarded_cholesky(np.eye(evaluator.data.n), context="white-noise reference Q' = I")
+    ll_white = np.atleast_1d(profiled_log_likelihood_from_factor(eye, evaluator.data.targets, evaluator.mean))
+    del eye
+    groups = [c for c in criteria for _ in range(D)]
+    columns = [d for _ in criteria for d in range(D)]
+    t0 = time.perf_counter()
+    outcome = lattice_search(evaluate, lattice, groups, columns, ftol=ftol, max_rounds=max_rounds,
+                             jump=jump, flat_rtol=flat_rtol, polish=polish, progress=progress)
+    wall = time.perf_counter() - t0
+    records = [
+        _record(evaluator, lattice, points, outcome.memo, res, crit, d, flat_rtol, ll_white[d], white_noise_nats)
+        for res, crit, d in zip(outcome.results, groups, columns)
+    ]
+    meta = {
+        "kernel": name, "n": evaluator.data.n, "param": param, "mean": evaluator.mean,
+        "bounds": {param: [float(lo), float(hi)], "noise_ratio": [float(nlo), float(nhi)]},
+        "grid": list(g), "levels": int(levels), "ftol": ftol, "flat_rtol": flat_rtol,
+        "final_step_ln": lattice.unit.tolist(), "criteria": list(criteria), "datasets": D,
+        "unique_points": outcome.unique_points, "factorizations": evaluator.factorizations,
+        "rmse_passes": evaluator.rmse_passes, "rounds": outcome.rounds, "seconds": wall,
+        "seconds_per_dataset": wall / D,
+    }
+    return LearningResult(records=records, meta=meta, points=points)
+
+
+def _record(ev, lattice, points, memo, res, crit, d, flat_rtol, ll_white, white_noise_nats) -> dict:
+    scene, r = ev.data.labels[d]
+    pv = points[res.index]
+    v, sn = (float(x) for x in np.exp(lattice.coords(res.index)))
+    spreads = []
+    for axis in range(lattice.ndim):
+        centre = res.stencil[0]  # the last lattice centre (== res.index unless polished)
+        diffs = [abs(float(memo[(q, crit)][d]) - res.value) for q in res.stencil[1:] if q[axis] != centre[axis]]
+        spreads.append(max(diffs) if diffs else np.nan)
+    tiny = flat_rtol * max(abs(res.value), np.finfo(float).tiny)
+    flat = [bool(np.isfinite(s) and s <= tiny) for s in spreads]
+    jit = [points[q].relative_jitter for q in res.stencil if q in points]
+    at_lower = {ev.param: res.at_lower[0], "noise_ratio": res.at_lower[1]}
+    at_upper = {ev.param: res.at_upper[0], "noise_ratio": res.at_upper[1]}
+    if not np.isfinite(res.value):
+        raise CholeskyError(f"{ev.kernel_name}: every point of search ({scene}, {r}, {crit}) failed to factorise")
+    rec = {
+        "kernel": ev.kernel_name, "n": ev.data.n, "scene": scene, "r": int(r), "criterion": crit,
+        "param": ev.param, "value": v, "noise_ratio": sn,
+        "objective": float(-res.value if crit == "mle" else res.value),
+        "log_likelihood": float(pv.ll[d]),
+        "rmse": None if pv.rmse is None else float(pv.rmse[d]),
+        "rmse_sa": None if pv.rmse_sa is None else float(pv.rmse_sa[d]),
+        "polls": int(res.polls), "evaluations": float(res.evaluations), "seconds": float(res.seconds),
+        "rounds": int(res.rounds), "converged": bool(res.converged), "polished": bool(res.polished),
+        "at_lower": at_lower, "at_upper": at_upper,
+        "stencil_spread": {ev.param: _finite_or_none(spreads[0]), "noise_ratio": _finite_or_none(spreads[1])},
+        "flat": {ev.param: flat[0], "noise_ratio": flat[1]},
+        "relative_jitter": float(pv.relative_jitter),
+        "max_relative_jitter_near": float(max(jit + [pv.relative_jitter])),
+    }
+    rec["white_noise_gain"] = float(pv.ll[d] - ll_white)
+    rec["white_noise"] = bool(crit == "mle" and rec["white_noise_gain"] < white_noise_nats)
+    rec["flagged_value"], rec["flagged_noise_ratio"] = parameter_flags(rec)
+    rec["flagged"] = rec["flagged_value"] or rec["flagged_noise_ratio"]
+    return rec
+
+
+def parameter_flags(rec) -> tuple[bool, bool]:
+    """Whether a record's learned ``value`` and ``noise_ratio`` may enter an average.
+
+    A parameter is flagged when it sits on a search bound or the objective is
+    flat along it; both are flagged for a white-noise MLE optimum or an
+    unconverged search. (A noise ratio on its lower bound with a flat plateau
+    below it -- noise-free data, eq 25 rising as ``sn' -> 0`` -- leaves the
+    length-scale a valid maximiser within the box.)
+    """
+    both = rec["white_noise"] or not rec["converged"]
+    out = []
+    for key in (rec["param"], "noise_ratio"):
+        out.append(bool(both or rec["at_lower"][key] or rec["at_upper"][key] or rec["flat"][key]))
+    return out[0], out[1]
+
+
+def _is_finite_number(x):
+    return isinstance(x, (int, float)) and not isinstance(x, bool) and bool(np.isfinite(x))
+
+
+def _finite_or_none(x):
+    return float(x) if np.isfinite(x) else None
+
+
+def check_records(records, source="results") -> list:
+    """Validate learning records for the table scripts: every field present, numbers finite.
+
+    Raises ``ValueError`` naming ``source``, the record (kernel, n, scene, r,
+    criterion) and the offending field.
+    """
+    if not isinstance(records, list) or not records:
+        raise ValueError(f"{source}: no learning records")
+    for i, rec in enumerate(records):
+        if not isinstance(rec, dict):
+            raise ValueError(f"{source}: record {i} is not a mapping")
+        missing = [f for f in RECORD_FIELDS if f not in rec or rec[f] is None]
+        label = ", ".join(str(rec.get(k)) for k in ("kernel", "n", "scene", "r", "criterion"))
+        where = f"{source}: record {i} ({label})"
+        if missing:
+            raise ValueError(f"{where} lacks field(s) {missing}")
+        for f in ("value", "noise_ratio", "objective", "log_likelihood", "white_noise_gain"):
+            x = rec[f]
+            if isinstance(x, bool) or not isinstance(x, (int, float)) or not np.isfinite(x):
+                raise ValueError(f"{where}: field {f!r} must be a finite number, got {x!r}")
+        for f in ("converged", "flagged", "white_noise"):
+            if not isinstance(rec[f], bool):
+                raise ValueError(f"{where}: field {f!r} must be true or false, got {rec[f]!r}")
+        for f in ("at_lower", "at_upper", "flat"):
+            if not isinstance(rec[f], dict) or set(rec[f]) != {rec["param"], "noise_ratio"}:
+                raise ValueError(f"{where}: field {f!r} must map {rec['param']!r} and 'noise_ratio' to flags")
+        if rec["criterion"] not in CRITERIA:
+            raise ValueError(f"{where}: unknown criterion {rec['criterion']!r}")
+        if rec["criterion"] == "rmse" and not _is_finite_number(rec.get("rmse")):
+            raise ValueError(f"{where}: an RMSE record needs a finite 'rmse', got {rec.get('rmse')!r}")
+    return records
+
+
+# ------------------------------------------------------------------ grids (Figure 4, Table 3)
+def grid_evaluate(evaluator: SharedEvaluator, values, noise_ratios, with_rmse=True, progress=None) -> dict:
+    """Every dataset's objectives on the product grid ``values x noise_ratios``.
+
+    Returns ``v (a,), noise_ratio (b,)``, ``ll (a, b, D)`` (eq 25) and, with
+    ``with_rmse``, ``rmse``/``rmse_sa (a, b, D)``; ``relative_jitter (a, b)``.
+    One ``K(v)`` and one cross-kernel pass per value of ``values``;
+    ``progress(i, a)`` is called after row ``i`` of ``a``.
+    """
+    v = np.asarray(values, dtype=np.float64).ravel()
+    s = np.asarray(noise_ratios, dtype=np.float64).ravel()
+    if v.size == 0 or s.size == 0:
+        raise ValueError("values and noise_ratios must be non-empty")
+    D = evaluator.data.targets.shape[1]
+    out = {"v": v, "noise_ratio": s, "ll": np.empty((v.size, s.size, D)),
+           "relative_jitter": np.empty((v.size, s.size))}
+    if with_rmse:
+        out["rmse"] = np.empty((v.size, s.size, D))
+        out["rmse_sa"] = np.empty((v.size, s.size, D))
+    for i, vi in enumerate(v):
+        row = evaluator.evaluate([(vi, sj) for sj in s], [with_rmse] * s.size)
+        for j, pv in enumerate(row):
+            out["ll"][i, j] = pv.ll
+            out["relative_jitter"][i, j] = pv.relative_jitter
+            if with_rmse:
+                out["rmse"][i, j], out["rmse_sa"][i, j] = pv.rmse, pv.rmse_sa
+        if progress is not None:
+            progress(i + 1, v.size)
+    return out
+
+
+def parabolic_minimum(x, y):
+    """Vertex of the parabola through the smallest ``y`` and its two neighbours (equal spacing).
+
+    ``x`` (m,), ``y`` (m, ...) minimised along axis 0. Returns ``(x_min, y_min)``
+    with the vertex kept within half a step of the best sample and ``y_min`` no
+    larger than the best sample; at an end of ``x`` the best sample itself.
+    """
+    x = np.asarray(x, dtype=np.float64)
+    y = np.asarray(y, dtype=np.float64)
+    i = np.argmin(y, axis=0)
+    yb = np.take_along_axis(y, i[None], 0)[0]
+    h = x[1] - x[0] if len(x) > 1 else 0.0
+    inner = (i > 0) & (i < len(x) - 1)
+    j = np.clip(i, 1, max(1, len(x) - 2))
+    if len(x) < 3:
+        return x[i], yb
+    ym = np.take_along_axis(y, (j - 1)[None], 0)[0]
+    yp = np.take_along_axis(y, (j + 1)[None], 0)[0]
+    curv = ym - 2 * yb + yp
+    with np.errstate(divide="ignore", invalid="ignore"):
+        delta = np.where(inner & (curv > 0), 0.5 * (ym - yp) / curv, 0.0)
+    delta = np.clip(delta, -0.5, 0.5)
+    ymin = np.minimum(yb, yb - 0.25 * (ym - yp) * delta)
+    return x[i] + delta * h, np.where(inner, ymin, yb)
+
+
+def support_profile(evaluator: SharedEvaluator, supports, noise_ratios, criteria=CRITERIA) -> dict:
+    """Best noise ratio and objective of every dataset at each fixed support (Table 3 rule).
+
+    For each ``v`` of ``supports`` the objectives are evaluated on the
+    log-spaced ``noise_ratios`` grid (:func:`grid_evaluate`) and the optimum
+    over ``ln sn'`` is refined by a parabola through the best grid point and
+    its neighbours (:func:`parabolic_minimum`). Returns per criterion ``c``:
+    ``{c}_noise_ratio`` and ``{c}_best`` of shape ``(len(supports), D)`` (eq 25
+    for ``mle``, maximised; plain RMSE for ``rmse``), plus the raw grid.
+    """
+    s = np.asarray(noise_ratios, dtype=np.float64)
+    lns = np.log(s)
+    if s.size >= 3 and not np.allclose(np.diff(lns), lns[1] - lns[0], rtol=1e-9, atol=0):
+        raise ValueError("noise_ratios must be log-spaced (equal steps in ln) for the parabolic refinement")
+    grid = grid_evaluate(evaluator, supports, s, with_rmse="rmse" in criteria)
+    out = dict(grid)
+    for c in criteria:
+        y = -grid["ll"] if c == "mle" else grid["rmse"]  # (a, b, D): minimise over axis 1
+        x_min, y_min = parabolic_minimum(lns, np.moveaxis(y, 1, 0))
+        out[f"{c}_noise_ratio"] = np.exp(x_min)
+        out[f"{c}_best"] = -y_min if c == "mle" else y_min
+    return out
+
+
+def grid_around(records, bounds, num: int, margin: float = 2.0):
+    """Log-spaced axes ``(values, noise_ratios)`` of ``num`` points for a contour plot (Figure 4).
+
+    Each axis spans the optima of ``records`` (learning records of one
+    dataset, e.g. its MLE and RMSE optima) widened by ``margin`` in ``ln`` on
+    both sides, shifted inside ``bounds`` when it crosses one (and cut to them
+    if wider) (``{param: (lo, hi), "noise_ratio":
+    (lo, hi)}`` as in a learning result's ``meta``).
+    """
+    if not records or num < 2:
+        raise ValueError("need at least one record and num >= 2")
+    param = records[0]["param"]
+    axes = []
+    for axis, key in ((param, "value"), ("noise_ratio", "noise_ratio")):
+        x = np.log([r[key] for r in records])
+        lo, hi = np.log(bounds[axis])
+        width = min(hi - lo, x.max() - x.min() + 2 * margin)
+        a = min(max(lo, x.min() - margin), hi - width)  # clipped at one bound: widen towards the other
+        axes.append(np.exp(np.linspace(a, a + width, int(num))))
+    return axes[0], axes[1]

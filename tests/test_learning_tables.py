@@ -1,0 +1,175 @@
+"""Tables of the learning study (gpcore.learning_tables): Table 2, eq 36, Table 3 rule, claims."""
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from gpcore.learning_tables import (
+    eq36_fits,
+    fit_power_law,
+    learning_claims,
+    ranking,
+    read_learning_results,
+    reconstruction_summary,
+    recommend,
+    summarise,
+    support_penalties,
+    table2,
+    table2_latex,
+    table2_markdown,
+)
+
+
+def _rec(kernel="ks", n=500, scene="a", r=0, crit="mle", value=0.2, sn=0.5, flagged=False, **kw):
+    param = "sg" if kernel == "kgd" else "ls"
+    rec = {"kernel": kernel, "n": n, "scene": scene, "r": r, "criterion": crit, "param": param, "value": value,
+           "noise_ratio": sn, "objective": -100.0 if crit == "mle" else 0.5, "log_likelihood": -100.0,
+           "white_noise_gain": 10.0, "converged": True, "flagged": flagged, "white_noise": False,
+           "at_lower": {param: False, "noise_ratio": False}, "at_upper": {param: flagged, "noise_ratio": False},
+           "flat": {param: False, "noise_ratio": False},
+           "rmse": 0.5, "rmse_sa": 0.4}
+    rec.update(kw)
+    return rec
+
+
+def _write(tmp_path, name, records):
+    p = tmp_path / name
+    p.write_text(json.dumps({"meta": {}, "records": records}))
+    return p
+
+
+PAPER = pd.DataFrame([{"kernel": "ks", "n": 500, "criterion": "mle", "param": "ls", "value": 0.26,
+                       "noise_ratio": 0.69}])
+
+
+def test_summary_leaves_flagged_datasets_out_and_counts_them(tmp_path):
+    recs = [_rec(r=0, value=0.2), _rec(r=1, value=0.4), _rec(r=2, value=4.0, flagged=True)]
+    df = read_learning_results([_write(tmp_path, "ks.json", recs)])
+    s = summarise(df).iloc[0]
+    assert s["value_mean"] == pytest.approx(0.3) and s["value_std"] == pytest.approx(np.std([0.2, 0.4], ddof=1))
+    assert s["datasets"] == 3 and s["flagged_value"] == 1 and s["at_upper_param"] == 1
+    assert s["flagged_noise_ratio"] == 0 and s["noise_ratio_mean"] == pytest.approx(0.5)  # its sn' is fine
+    assert s["value_mean_all"] == pytest.approx((0.2 + 0.4 + 4.0) / 3)
+    t = table2(df, PAPER)
+    assert t.iloc[0]["paper_value"] == 0.26
+    md = table2_markdown(t)
+    assert "l_s = 0.30 ± 0.14 (0.26)" in md and "| 1, 0 / 3 |" in md
+    assert r"$\pm$" in table2_latex(t)
+    all_flagged = read_learning_results([_write(tmp_path, "f.json", [_rec(flagged=True)])])
+    assert "all flagged (0.26)" in table2_markdown(table2(all_flagged, PAPER))
+
+
+@pytest.mark.parametrize(
+    "change, match",
+    [
+        ({"value": float("nan")}, "field 'value' must be a finite number"),
+        ({"noise_ratio": None}, r"lacks field\(s\) \['noise_ratio'\]"),
+        ({"flagged": "no"}, "field 'flagged' must be true or false"),
+        ({"at_lower": {"ls": False}}, "field 'at_lower' must map"),
+        ({"criterion": "rmse", "rmse": None}, "needs a finite 'rmse'"),
+    ],
+)
+def test_bad_result_files_are_rejected_naming_the_file(tmp_path, change, match):
+    p = _write(tmp_path, "bad.json", [_rec(), _rec(r=1, **change)])
+    with pytest.raises(ValueError, match="bad.json: record 1.*" + match):
+        read_learning_results([p])
+
+
+def test_unreadable_or_duplicated_results_are_rejected(tmp_path):
+    p = tmp_path / "x.json"
+    p.write_text("{not json")
+    with pytest.raises(ValueError, match="x.json: not a readable learning result"):
+        read_learning_results([p])
+    q = _write(tmp_path, "dup.json", [_rec(), _rec()])
+    with pytest.raises(ValueError, match="dup.json: record .* appears more than once"):
+        read_learning_results([q])
+    (tmp_path / "norec.json").write_text("{}")
+    with pytest.raises(ValueError, match="no 'records'"):
+        read_learning_results([tmp_path / "norec.json"])
+
+
+def test_power_law_fit_against_the_closed_form():
+    rng = np.random.default_rng(0)
+    n = np.repeat([500, 1000, 2000, 4000], 3).astype(float)
+    ls = np.exp(-0.46 * np.log(n) + 0.56 + 0.05 * rng.standard_normal(n.size))
+    x, y = np.log(n), np.log(ls)
+    slope = np.sum((x - x.mean()) * (y - y.mean())) / np.sum((x - x.mean()) ** 2)
+    a, b = fit_power_law(n, ls)
+    assert a == pytest.approx(slope, rel=1e-12) and b == pytest.approx(y.mean() - slope * x.mean(), rel=1e-12)
+    exact = fit_power_law([500, 4000], np.exp(-0.46 * np.log([500, 4000]) + 0.56))
+    assert exact == pytest.approx((-0.46, 0.56), abs=1e-12)
+    with pytest.raises(ValueError, match="two or more distinct N"):
+        fit_power_law([500, 500], [0.1, 0.2])
+
+
+def test_eq36_fits_of_the_paper_table2_do_not_give_its_eq36():
+    paper = pd.read_csv(Path(__file__).resolve().parent.parent / "reports/paper_values/table2.csv")
+    empty = pd.DataFrame(columns=["kernel", "criterion", "n", "value_mean"])
+    fits = eq36_fits(empty, paper).set_index(["source", "fit_to"])
+    assert fits.loc[("paper Table 2", "mle"), "a"] == pytest.approx(-0.5106, abs=1e-3)
+    assert fits.loc[("paper Table 2", "both"), "a"] == pytest.approx(-0.5607, abs=1e-3)
+    assert np.isnan(fits.loc[("ours", "both"), "a"])  # no ks values of ours: no fit, no crash
+
+
+def _learned(kernel, n, values):
+    """Learned records of one kernel: per dataset d an mle and an rmse record."""
+    recs = []
+    for d, (v, sn, ll, e) in enumerate(values):
+        recs.append(_rec(kernel, n, "s", d, "mle", v, sn, objective=ll, log_likelihood=ll))
+        recs.append(_rec(kernel, n, "s", d, "rmse", v, sn, objective=e, rmse=e))
+    return recs
+
+
+def test_table3_rule_picks_the_smallest_support_within_tolerance(tmp_path):
+    n = 1000
+    recs = _learned("kp0", n, [(1.2, 0.3, -100.0, 1.0), (1.0, 0.2, -200.0, 2.0)])
+    recs += _learned("kgd", n, [(1.4, 0.1, 0, 1), (1.6, 0.3, 0, 1)]) + _learned("ks", n, [(0.1, 0.5, 0, 1)])
+    df = read_learning_results([_write(tmp_path, "all.json", recs)])
+    # profile at supports 0.2 .. 0.8: penalties shrink with the support
+    supports = np.array([0.2, 0.4, 0.6, 0.8])
+    ll_loss = np.array([0.1, 0.015, 0.005, 0.0]) * n  # nats in total
+    rmse_gain = np.array([0.2, 0.04, 0.01, 0.0])
+    prof = {"n": n, "v": supports, "scenes": np.array(["s", "s"]), "rs": np.array([0, 1]),
+            "mle_best": np.array([[-100.0, -200.0]]).repeat(4, 0) - ll_loss[:, None],
+            "rmse_best": np.array([[1.0, 2.0]]) * (1 + rmse_gain[:, None]),
+            "mle_noise_ratio": np.full((4, 2), 0.2), "rmse_noise_ratio": np.full((4, 2), 0.1)}
+    pen = support_penalties(prof, df, "kp0")
+    assert pen.loc[pen["support"] == 0.2, "ll_penalty"].to_numpy() == pytest.approx([0.1, 0.1])
+    assert pen.loc[pen["support"] == 0.4, "rmse_penalty"].to_numpy() == pytest.approx([0.04, 0.04])
+    t2 = summarise(df)
+    table, rec, med = recommend(df, t2, (-0.5, 1.0), {"kp0": pen}, 0.05, 0.02, [n])
+    t = table.set_index("kernel")
+    assert t.loc["kp0", "value"] == 0.4  # 0.2 fails both tolerances, 0.4 meets both
+    assert t.loc["kp0", "noise_ratio"] == pytest.approx(0.15)  # mean of the MLE 0.2 and RMSE 0.1 best ratios
+    assert t.loc["kgd", "value"] == pytest.approx(1.5) and t.loc["kgd", "noise_ratio"] == pytest.approx(0.2)
+    assert rec["ks"]["value_by_n"][n] == pytest.approx(np.exp(-0.5 * np.log(n) + 1.0))
+    # a tolerance nobody meets: the largest candidate, with a note
+    table, _, _ = recommend(df, t2, (-0.5, 1.0), {"kp0": pen}, 0.0, -1.0, [n])
+    row = table.set_index("kernel").loc["kp0"]
+    assert row["value"] == 0.8 and "not met" in row["note"]
+
+
+def test_reconstruction_ranking_and_claims():
+    rows = pd.DataFrame([{"kernel": k, "n": 4000, "scene": "arch", "r": r, "rmse": e + 0.01 * r, "rmse_sa": e}
+                         for k, e in (("ks", 3.0), ("kp0", 1.0), ("kp1", 2.0), ("kgd", 1.1)) for r in range(2)])
+    summary = reconstruction_summary(rows)
+    assert ranking(summary, 4000, "arch") == ["kp0", "kgd", "kp1", "ks"]
+    t2 = pd.DataFrame([{"kernel": "kgd", "n": 4000, "criterion": c, "param": "sg", "value_mean": v,
+                        "noise_ratio_mean": 0.1, "datasets": 40, "flagged_value": 0, "flagged_noise_ratio": 2,
+                        "paper_value": p,
+                        "paper_noise_ratio": 0.08} for c, v, p in (("mle", 1.45, 1.38), ("rmse", 1.7, 1.51))])
+    t3 = pd.DataFrame([{"kernel": "kgd", "param": "sg", "value": 1.55, "noise_ratio": 0.1, "rule": "r", "note": ""}])
+    paper3 = pd.DataFrame([{"kernel": "kgd", "param": "sg", "value": 1.5, "noise_ratio": 0.1}])
+    c = learning_claims(t2, t3, paper3, (-0.5, 1.0), summary, "arch", 4000).set_index("claim")
+    assert c.loc["table2.kgd.N4000.mle.sg", "verdict"] == "reproduced"  # |1.45 - 1.38| <= 0.345
+    assert c.loc["table3.kgd.sg", "verdict"] == "reproduced"
+    assert c.loc["sg_near_1.5", "reproduced"] == pytest.approx(1.7) and c.loc["sg_near_1.5", "verdict"] == "differs"
+    assert c.loc["eq36.a", "verdict"] == "reproduced" and c.loc["eq36.b", "verdict"] == "reproduced"
+    assert c.loc["figure5.ranking", "verdict"] == "reproduced"
+    bad = rows.copy()
+    bad.loc[0, "rmse"] = np.inf
+    with pytest.raises(ValueError, match="non-finite reconstruction RMSE"):
+        reconstruction_summary(bad)

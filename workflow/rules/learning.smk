@@ -1,0 +1,252 @@
+# Stage: hyperparameter learning (Section 5.1): Table 2, eq 36, Table 3, Figure 4.
+# One `learn` job per (kernel, N) over ALL scenes and rotations: at a given N every dataset
+# shares K, so one factorisation per hyperparameter point serves them all (gpcore.learning).
+# The price: that job reruns when any scene changes.
+
+LEARN = config["learning"]
+LEARN_KERNELS = LEARN["kernels"]
+PROFILE_KERNELS = [k for k in LEARN_KERNELS if k in ("kp0", "kp1")]
+PAPER_DIR = os.path.join(workflow.basedir, "reports", "paper_values")
+F4 = LEARN["figure4"]
+
+
+def samples_at(n):
+    """Sample files of every scene and rotation at N = n, scene-major (matches sample_scenes())."""
+    return [f"results/samples/{s}/N{n}_r{r}.npz" for s in SCENES for r in ROTATIONS]
+
+
+def sample_scenes():
+    return [s for s in SCENES for r in ROTATIONS]
+
+
+def _pixels(res):
+    return res["width"] * res["height"]
+
+
+def learn_mem_mb(wildcards):
+    """Cached cross distances (8 P n per rotation) + a few n x n matrices + headroom."""
+    n = int(wildcards.n)
+    return int((8 * _pixels(LEARN["eval_resolution"]) * n * len(ROTATIONS) + 6 * 8 * n * n) / 1e6) + 800
+
+
+def learn_runtime(wildcards):
+    return max(10, int(60 * (int(wildcards.n) / 4000) ** 3) + 5)
+
+
+rule learn:
+    input:
+        samples=lambda wc: samples_at(wc.n),
+        scenes=expand("resources/scenes/{scene}.exr", scene=SCENES),
+    output:
+        json="results/learning/{kernel}/N{n}.json",
+        points="results/learning/{kernel}/N{n}_points.npz",
+    params:
+        learning=LEARN,
+        scenes=SCENES,
+        sample_scenes=sample_scenes(),
+        value=config["value"],
+    wildcard_constraints:
+        kernel="|".join(LEARN_KERNELS),
+    log:
+        "logs/learn/{kernel}_N{n}.log",
+    benchmark:
+        "results/benchmarks/learn/{kernel}_N{n}.tsv"
+    threads: 1
+    resources:
+        mem_mb=learn_mem_mb,
+        runtime=learn_runtime,
+    script:
+        "../scripts/learn.py"
+
+
+rule support_profile:
+    input:
+        samples=lambda wc: samples_at(wc.n),
+        scenes=expand("resources/scenes/{scene}.exr", scene=SCENES),
+    output:
+        "results/learning/profile/{kernel}/N{n}.npz",
+    params:
+        learning=LEARN,
+        scenes=SCENES,
+        sample_scenes=sample_scenes(),
+        value=config["value"],
+    wildcard_constraints:
+        kernel="kp0|kp1",
+    log:
+        "logs/support_profile/{kernel}_N{n}.log",
+    benchmark:
+        "results/benchmarks/support_profile/{kernel}_N{n}.tsv"
+    threads: 1
+    resources:
+        mem_mb=learn_mem_mb,
+        runtime=learn_runtime,
+    script:
+        "../scripts/support_profile.py"
+
+
+LEARN_RESULTS = expand("results/learning/{kernel}/N{n}.json", kernel=LEARN_KERNELS, n=NS)
+
+
+rule table2:
+    input:
+        results=LEARN_RESULTS,
+        paper=os.path.join(PAPER_DIR, "table2.csv"),
+    output:
+        csv=report("reports/table2.csv", caption="../report/table2.rst", category="Learning", labels={"table": "Table 2"}),
+        md="reports/table2.md",
+        tex="reports/table2.tex",
+        scenes_csv=report(
+            "reports/table2_scenes.csv",
+            caption="../report/table2_scenes.rst",
+            category="Learning",
+            labels={"table": "Table 2 per scene"},
+        ),
+        scenes_md="reports/table2_scenes.md",
+    log:
+        "logs/table2/table2.log",
+    benchmark:
+        "results/benchmarks/table2/table2.tsv"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    script:
+        "../scripts/table2.py"
+
+
+rule eq36:
+    input:
+        table2="reports/table2.csv",
+        paper=os.path.join(PAPER_DIR, "table2.csv"),
+    output:
+        csv="reports/eq36.csv",
+        md="reports/eq36.md",
+        json="results/learning/eq36.json",
+        png=report("reports/eq36.png", caption="../report/eq36.rst", category="Learning", labels={"figure": "eq 36"}),
+        pdf="reports/eq36.pdf",
+    log:
+        "logs/eq36/eq36.log",
+    benchmark:
+        "results/benchmarks/eq36/eq36.tsv"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    script:
+        "../scripts/eq36.py"
+
+
+rule table3:
+    input:
+        results=LEARN_RESULTS,
+        table2="reports/table2.csv",
+        eq36="results/learning/eq36.json",
+        profiles=expand("results/learning/profile/{kernel}/N{n}.npz", kernel=PROFILE_KERNELS, n=NS),
+        paper=os.path.join(PAPER_DIR, "table3.csv"),
+    output:
+        csv=report("reports/table3.csv", caption="../report/table3.rst", category="Learning", labels={"table": "Table 3"}),
+        md="reports/table3.md",
+        tex="reports/table3.tex",
+        png=report(
+            "reports/table3_support.png",
+            caption="../report/table3_support.rst",
+            category="Learning",
+            labels={"figure": "Table 3 support rule"},
+        ),
+        json="results/learning/recommended.json",
+    params:
+        table3=LEARN["table3"],
+        ns=NS,
+        profile_kernels=[k for k in PROFILE_KERNELS for n in NS],
+    log:
+        "logs/table3/table3.log",
+    benchmark:
+        "results/benchmarks/table3/table3.tsv"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    script:
+        "../scripts/table3.py"
+
+
+rule figure4_grid:
+    input:
+        learned=f"results/learning/{{kernel}}/N{F4['n']}.json",
+        samples=f"results/samples/{F4['scene']}/N{F4['n']}_r0.npz",
+        scene=f"resources/scenes/{F4['scene']}.exr",
+    output:
+        "results/learning/figure4/{kernel}.npz",
+    params:
+        scene=F4["scene"],
+        grid=F4["grid"],
+        eval_resolution=LEARN["eval_resolution"],
+        mean=LEARN["mean"],
+        value=config["value"],
+    wildcard_constraints:
+        kernel="|".join(LEARN_KERNELS),
+    log:
+        "logs/figure4_grid/{kernel}.log",
+    benchmark:
+        "results/benchmarks/figure4_grid/{kernel}.tsv"
+    threads: 1
+    resources:
+        mem_mb=lambda wc: int((8 * _pixels(LEARN["eval_resolution"]) * F4["n"] + 4 * 8 * F4["n"] ** 2) / 1e6) + 800,
+        runtime=max(10, int(3 * F4["grid"] ** 2 * (F4["n"] / 4000) ** 3) + 5),
+    script:
+        "../scripts/figure4_grid.py"
+
+
+rule figure4:
+    input:
+        expand("results/learning/figure4/{kernel}.npz", kernel=LEARN_KERNELS),
+    output:
+        png=report("reports/figure4.png", caption="../report/figure4.rst", category="Learning", labels={"figure": "Figure 4"}),
+        pdf="reports/figure4.pdf",
+    log:
+        "logs/figure4/figure4.log",
+    benchmark:
+        "results/benchmarks/figure4/figure4.tsv"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    script:
+        "../scripts/figure4.py"
+
+
+rule claims_learning:
+    input:
+        table2="reports/table2.csv",
+        table3="reports/table3.csv",
+        eq36="results/learning/eq36.json",
+        figure5="reports/figure5_rmse.csv",
+        paper_table3=os.path.join(PAPER_DIR, "table3.csv"),
+    output:
+        "reports/claims_learning.csv",
+    params:
+        scene=config["regression"]["scene"],
+        n=config["regression"]["n"],
+    log:
+        "logs/claims_learning/claims_learning.log",
+    benchmark:
+        "results/benchmarks/claims_learning/claims_learning.tsv"
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=5,
+    script:
+        "../scripts/claims_learning.py"
+
+
+ALL_TARGETS += [
+    "reports/table2.md",
+    "reports/table2.tex",
+    "reports/table2_scenes.md",
+    "reports/eq36.md",
+    "reports/eq36.png",
+    "reports/table3.md",
+    "reports/table3.tex",
+    "reports/figure4.png",
+    "reports/claims_learning.csv",
+]

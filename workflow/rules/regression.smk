@@ -1,0 +1,70 @@
+# Stage: regression with the recommended (Table 3) hyperparameters (Section 5.2): Figure 5 and the
+# reconstruction RMSE of every kernel, scene and N. One job per (kernel, N): one factorisation
+# serves every scene and rotation.
+
+REG = config["regression"]
+
+
+rule reconstruct:
+    input:
+        recommended="results/learning/recommended.json",
+        samples=lambda wc: samples_at(wc.n),
+        scenes=expand("resources/scenes/{scene}.exr", scene=SCENES),
+    output:
+        "results/regression/{kernel}/N{n}.json",
+    params:
+        scenes=SCENES,
+        sample_scenes=sample_scenes(),
+        image_resolution=REG["image_resolution"],
+        mean=LEARN["mean"],
+        value=config["value"],
+    wildcard_constraints:
+        kernel="|".join(LEARN_KERNELS),
+    log:
+        "logs/reconstruct/{kernel}_N{n}.log",
+    benchmark:
+        "results/benchmarks/reconstruct/{kernel}_N{n}.tsv"
+    threads: 1
+    resources:
+        mem_mb=lambda wc: int((1e9 + 6 * 8 * int(wc.n) ** 2) / 1e6) + 800,
+        runtime=lambda wc: max(10, int(20 * int(wc.n) / 4000) + 5),
+    script:
+        "../scripts/reconstruct.py"
+
+
+rule figure5:
+    input:
+        results=expand("results/regression/{kernel}/N{n}.json", kernel=LEARN_KERNELS, n=NS),
+        recommended="results/learning/recommended.json",
+        scene=f"resources/scenes/{REG['scene']}.exr",
+        samples=f"results/samples/{REG['scene']}/N{REG['n']}_r0.npz",
+    output:
+        png=report("reports/figure5.png", caption="../report/figure5.rst", category="Regression", labels={"figure": "Figure 5"}),
+        pdf="reports/figure5.pdf",
+        csv=report(
+            "reports/figure5_rmse.csv",
+            caption="../report/figure5_rmse.rst",
+            category="Regression",
+            labels={"table": "reconstruction RMSE"},
+        ),
+        md="reports/figure5_rmse.md",
+    params:
+        scene=REG["scene"],
+        n=REG["n"],
+        kernels=LEARN_KERNELS,
+        image_resolution=REG["image_resolution"],
+        mean=LEARN["mean"],
+        value=config["value"],
+    log:
+        "logs/figure5/figure5.log",
+    benchmark:
+        "results/benchmarks/figure5/figure5.tsv"
+    threads: 1
+    resources:
+        mem_mb=3000,
+        runtime=10,
+    script:
+        "../scripts/figure5.py"
+
+
+ALL_TARGETS += ["reports/figure5.png", "reports/figure5_rmse.md"]

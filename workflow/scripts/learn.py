@@ -1,0 +1,27 @@
+"""Learn job: (ls or sg, noise ratio) of every scene x rotation at one (kernel, N), both criteria.
+
+One factorisation per hyperparameter point serves all datasets (gpcore.learning).
+"""
+from threadpoolctl import threadpool_limits
+
+from data_synth.exr import read_values
+from gpcore.batch import SharedEvaluator, load_sample_sets
+from gpcore.io import atomic_savez, atomic_write_json, provenance, script_logging
+from gpcore.learning import learn
+
+log = script_logging(snakemake)
+p, kernel = snakemake.params, snakemake.wildcards.kernel
+with threadpool_limits(snakemake.threads):
+    maps = {s: read_values(f, p.value) for s, f in zip(p.scenes, snakemake.input.scenes)}
+    data = load_sample_sets(snakemake.input.samples, p.sample_scenes, maps, p.learning["eval_resolution"])
+    log.info("%s N=%d: %d datasets, %d eval pixels", kernel, data.n, data.targets.shape[1], len(data.eval_dirs))
+    ev = SharedEvaluator(kernel, data, mean=p.learning["mean"])
+    res = learn(ev, p.learning["criteria"], noise_ratio_bounds=p.learning["noise_ratio_bounds"],
+                grid=p.learning["search"]["grid"], levels=p.learning["search"]["levels"],
+                progress=lambda k, a, new: log.info("round %d: %d searches active, %d new points", k, a, new))
+meta = {**res.meta, "provenance": provenance(snakemake.config)}
+atomic_write_json(snakemake.output.json, {"meta": meta, "records": res.records})
+atomic_savez(snakemake.output.points, **res.memo_arrays())
+log.info("%d unique points, %d factorisations, %d RMSE passes, %.1f s (%.2f s per dataset); %d of %d flagged",
+         meta["unique_points"], meta["factorizations"], meta["rmse_passes"], meta["seconds"],
+         meta["seconds_per_dataset"], sum(r["flagged"] for r in res.records), len(res.records))

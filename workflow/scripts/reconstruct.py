@@ -1,0 +1,25 @@
+"""Reconstruction job: eq 13 with the Table 3 hyperparameters for every scene x rotation at one (kernel, N);
+plain and solid-angle-weighted RMSE on the regression image grid."""
+import json
+
+from threadpoolctl import threadpool_limits
+
+from data_synth.exr import read_values
+from gpcore.batch import SharedEvaluator, load_sample_sets
+from gpcore.io import atomic_write_json, provenance, script_logging
+
+log = script_logging(snakemake)
+p, kernel, n = snakemake.params, snakemake.wildcards.kernel, int(snakemake.wildcards.n)
+rec = json.loads(open(snakemake.input.recommended).read())[kernel]
+v, sn = rec["value_by_n"][str(n)], rec["noise_ratio"]
+with threadpool_limits(snakemake.threads):
+    maps = {s: read_values(f, p.value) for s, f in zip(p.scenes, snakemake.input.scenes)}
+    data = load_sample_sets(snakemake.input.samples, p.sample_scenes, maps, p.image_resolution)
+    pv = SharedEvaluator(kernel, data, mean=p.mean, cache_bytes=1e9).evaluate([(v, sn)], [True])[0]
+rows = [{"kernel": kernel, "n": n, "scene": s, "r": int(r), "param": rec["param"], "value": v, "noise_ratio": sn,
+         "rmse": float(pv.rmse[d]), "rmse_sa": float(pv.rmse_sa[d]), "log_likelihood": float(pv.ll[d])}
+        for d, (s, r) in enumerate(data.labels)]
+atomic_write_json(snakemake.output[0], {"meta": {"relative_jitter": pv.relative_jitter, "seconds": pv.seconds,
+                                                 "provenance": provenance(snakemake.config)}, "rows": rows})
+log.info("%s N=%d (%s=%.4g, noise ratio %.4g): %d datasets, %.1f s", kernel, n, rec["param"], v, sn, len(rows),
+         pv.seconds)

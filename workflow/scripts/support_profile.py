@@ -1,0 +1,21 @@
+"""Support-profile job (Table 3 rule, kp0/kp1): best noise ratio and objectives at fixed supports."""
+import numpy as np
+from threadpoolctl import threadpool_limits
+
+from data_synth.exr import read_values
+from gpcore.batch import SharedEvaluator, load_sample_sets
+from gpcore.io import atomic_savez, script_logging
+from gpcore.learning import support_profile
+
+log = script_logging(snakemake)
+p, kernel = snakemake.params, snakemake.wildcards.kernel
+lo, hi = p.learning["noise_ratio_bounds"]
+ratios = np.exp(np.linspace(np.log(lo), np.log(hi), p.learning["table3"]["noise_ratios"]))
+with threadpool_limits(snakemake.threads):
+    maps = {s: read_values(f, p.value) for s, f in zip(p.scenes, snakemake.input.scenes)}
+    data = load_sample_sets(snakemake.input.samples, p.sample_scenes, maps, p.learning["eval_resolution"])
+    prof = support_profile(SharedEvaluator(kernel, data, mean=p.learning["mean"]), p.learning["table3"]["supports"],
+                           ratios, p.learning["criteria"])
+scenes, rs = zip(*data.labels)
+atomic_savez(snakemake.output[0], **prof, scenes=np.array(scenes), rs=np.array(rs), n=data.n)
+log.info("%s N=%d: %d supports x %d noise ratios for %d datasets", kernel, data.n, len(prof["v"]), len(ratios), len(rs))

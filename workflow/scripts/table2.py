@@ -1,0 +1,18 @@
+"""Table 2: mean (std) of the learned hyperparameters per kernel, N and criterion, beside the paper's."""
+import pandas as pd
+
+from gpcore.io import atomic_write_text, script_logging
+from gpcore.learning_tables import per_scene, read_learning_results, table2, table2_latex, table2_markdown
+
+log = script_logging(snakemake)
+out = snakemake.output
+df = read_learning_results(snakemake.input.results)
+t = table2(df, pd.read_csv(snakemake.input.paper))
+atomic_write_text(out.csv, t.to_csv(index=False))
+atomic_write_text(out.md, table2_markdown(t))
+atomic_write_text(out.tex, table2_latex(t))
+s = per_scene(df)
+atomic_write_text(out.scenes_csv, s.to_csv(index=False))
+atomic_write_text(out.scenes_md, table2_markdown(s, "Table 2 per scene (mean over rotations)",
+                                                  ("kernel", "n", "scene")))
+log.info("%d records, %d flagged; %d cells", len(df), int(df["flagged"].sum()), len(t))
