@@ -85,3 +85,29 @@ def scene_input(wildcards):
     """A user map is an input of its scene job (so editing the file reruns it)."""
     spec = config["scenes"][wildcards.scene]
     return [spec["path"]] if "path" in spec else []
+
+
+# ---- learning stage helpers (learning.smk, regression.smk)
+
+
+def samples_at(n):
+    """Sample files of every scene and rotation at N = n, scene-major (matches sample_scenes())."""
+    return [f"results/samples/{s}/N{n}_r{r}.npz" for s in SCENES for r in ROTATIONS]
+
+
+def sample_scenes():
+    return [s for s in SCENES for r in ROTATIONS]
+
+
+def _pixels(res):
+    return res["width"] * res["height"]
+
+
+def learn_mem_mb(wildcards):
+    """Cached cross distances (8 P n per rotation) + a few n x n matrices + headroom."""
+    n = int(wildcards.n)
+    return int((8 * _pixels(config["learning"]["eval_resolution"]) * n * len(ROTATIONS) + 6 * 8 * n * n) / 1e6) + 800
+
+
+def learn_runtime(wildcards):
+    return max(10, int(60 * (int(wildcards.n) / 4000) ** 3) + 5)

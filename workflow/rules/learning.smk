@@ -10,28 +10,6 @@ PAPER_DIR = os.path.join(workflow.basedir, "reports", "paper_values")
 F4 = LEARN["figure4"]
 
 
-def samples_at(n):
-    """Sample files of every scene and rotation at N = n, scene-major (matches sample_scenes())."""
-    return [f"results/samples/{s}/N{n}_r{r}.npz" for s in SCENES for r in ROTATIONS]
-
-
-def sample_scenes():
-    return [s for s in SCENES for r in ROTATIONS]
-
-
-def _pixels(res):
-    return res["width"] * res["height"]
-
-
-def learn_mem_mb(wildcards):
-    """Cached cross distances (8 P n per rotation) + a few n x n matrices + headroom."""
-    n = int(wildcards.n)
-    return int((8 * _pixels(LEARN["eval_resolution"]) * n * len(ROTATIONS) + 6 * 8 * n * n) / 1e6) + 800
-
-
-def learn_runtime(wildcards):
-    return max(10, int(60 * (int(wildcards.n) / 4000) ** 3) + 5)
-
 
 rule learn:
     input:
