@@ -54,7 +54,7 @@ def test_changing_one_scene_reruns_only_that_scene(smoke_dir, tmp_path):
     cfg = yaml.safe_load((ROOT / "config.smoke.yaml").read_text())
     cfg["scenes"]["studio"]["seed"] = 99  # a texture change of one scene only
     path = tmp_path / "c.yaml"
-    path.write_text(yaml.safe_dump(cfg))
+    path.write_text(yaml.safe_dump(cfg, sort_keys=True))  # reordered keys must not matter either
     dry = _run(["--configfile", str(path), "--cores", "2", "--dry-run", "--directory", str(smoke_dir)], smoke_dir)
     text = dry.stdout + dry.stderr
     assert dry.returncode == 0, text[-3000:]

@@ -11,6 +11,20 @@ min_version("9.0")
 validate(config, schema="../schemas/config.schema.yaml", set_default=True)
 
 
+def canonical(obj):
+    """``obj`` with every mapping's keys sorted, recursively.
+
+    Snakemake compares a job's params with the previous run's including key
+    order, so params built from the config go through this: reordering keys in
+    a config file must not rerun anything.
+    """
+    if isinstance(obj, dict):
+        return {k: canonical(obj[k]) for k in sorted(obj)}
+    if isinstance(obj, (list, tuple)):
+        return [canonical(v) for v in obj]
+    return obj
+
+
 def _check_config(cfg):
     """Checks JSON Schema cannot express; each error names the key."""
     errors = []
@@ -51,6 +65,9 @@ def _check_config(cfg):
 
 
 _check_config(config)
+# canonical key order everywhere (see canonical): reordering a config file reruns nothing
+for _key in list(config):
+    config[_key] = canonical(config[_key])
 
 SCENES = list(config["scenes"])
 NS = list(config["sampling"]["n"])
@@ -67,12 +84,12 @@ wildcard_constraints:
 
 
 def scene_spec(scene):
-    """The scene's config entry with its texture seed resolved."""
+    """The scene's config entry with its texture seed resolved (canonical key order)."""
     spec = dict(config["scenes"][scene])
     if "kind" in spec:
         spec.setdefault("params", {})
         spec.setdefault("seed", scene_seed(scene))
-    return spec
+    return canonical(spec)
 
 
 def scene_seed(scene):
