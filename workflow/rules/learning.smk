@@ -29,6 +29,7 @@ rule learn:
         "logs/learn/{kernel}_N{n}.log",
     benchmark:
         "results/benchmarks/learn/{kernel}_N{n}.tsv"
+    priority: lambda wc: int(wc.n)  # largest N first: the cost grows ~N^3, no big job should start last
     threads: 1
     resources:
         mem_mb=learn_mem_mb,
@@ -54,6 +55,7 @@ rule support_profile:
         "logs/support_profile/{kernel}_N{n}.log",
     benchmark:
         "results/benchmarks/support_profile/{kernel}_N{n}.tsv"
+    priority: lambda wc: int(wc.n)  # largest N first: the cost grows ~N^3, no big job should start last
     threads: 1
     resources:
         mem_mb=learn_mem_mb,
