@@ -15,7 +15,7 @@ learning:
   noise_ratio_bounds: [0.001, 3.0]
   eval_resolution: {width: 32, height: 16}
   mean: gls
-  search: {grid: 4, levels: 2}
+  search: {grid: 4, levels: 2, rmse_levels: 1}
   table3: {supports: [0.3, 0.6, 1.0], noise_ratios: 5, rmse_tolerance: 0.05, ll_tolerance: 0.02}
   figure4: {scene: arch, n: 200, grid: 7}
 regression:

@@ -7,7 +7,11 @@ polls whose union is de-duplicated and evaluated once per round, everything
 memoised. One evaluation is one guarded Cholesky of ``K(v) + sn'^2 I`` that
 gives the objectives of *all* datasets of the ``(kernel, N)`` and both criteria
 (:class:`gpcore.batch.SharedEvaluator`). Bounds: ``kernel.bounds`` for ``v``,
-``learning.noise_ratio_bounds`` for ``sn'``.
+``learning.noise_ratio_bounds`` for ``sn'``. MLE searches end with one step to
+the vertex of a parabola through their final stencil (the likelihood is sharply
+peaked, its curvature grows with N); RMSE searches may stop one level coarser
+(``levels`` per criterion): the RMSE is flat near its optimum (at N = 4000,
+kp1: median RMSE loss 5e-5, worst 1.6 %, for a third less time).
 
 Criteria. ``mle`` maximises the profiled likelihood (eq 25). ``rmse``
 minimises the plain pixel RMSE (the paper's image RMSE) between the reference
@@ -109,9 +113,9 @@ def learn(evaluator: SharedEvaluator, criteria=CRITERIA, *, bounds=None, noise_r
     ``criteria``: ``"mle"`` maximises eq 25, ``"rmse"`` minimises the plain pixel
     RMSE of eq 13 on the evaluation grid. ``bounds``: ``(low, high)`` of ``v``
     (default ``kernels.DEFAULT_BOUNDS``); ``noise_ratio_bounds`` likewise.
-    ``grid`` coarse points per axis (int or pair), ``levels`` step halvings:
-    the final lattice step is ``ln(high / low) / ((grid - 1) 2^levels)`` per
-    axis. ``ftol`` relative improvement to move; ``flat_rtol`` relative
+    ``grid`` coarse points per axis (int or pair), ``levels`` step halvings
+    (an int, or one per criterion): the final lattice step is
+    ``ln(high / low) / ((grid - 1) 2^levels)`` per axis. ``ftol`` relative improvement to move; ``flat_rtol`` relative
     stencil spread under which an axis counts as flat (and a search stops).
     ``polish``: criteria whose searches end with one off-lattice step to the
     vertex of a parabola through their final stencil (default MLE only: the
@@ -136,7 +140,12 @@ def learn(evaluator: SharedEvaluator, criteria=CRITERIA, *, bounds=None, noise_r
         if not (0 < a < b and np.isfinite(b)):
             raise ValueError(f"bounds of {what} must satisfy 0 < low < high < inf, got ({a}, {b})")
     g = (grid, grid) if np.isscalar(grid) else tuple(grid)
-    lattice = Lattice((np.log(lo), np.log(nlo)), (np.log(hi), np.log(nhi)), g, levels)
+    lv = dict(levels) if isinstance(levels, dict) else {c: levels for c in criteria}
+    if set(criteria) - set(lv):
+        raise ValueError(f"levels must be one integer or one per criterion of {criteria}, got {levels!r}")
+    top = max(int(lv[c]) for c in criteria)
+    lattice = Lattice((np.log(lo), np.log(nlo)), (np.log(hi), np.log(nhi)), g, top)
+    min_step = {c: 2 ** (top - int(lv[c])) for c in criteria}
     D = evaluator.data.targets.shape[1]
     points: dict = {}
 
@@ -163,7 +172,8 @@ def learn(evaluator: SharedEvaluator, criteria=CRITERIA, *, bounds=None, noise_r
     columns = [d for _ in criteria for d in range(D)]
     t0 = time.perf_counter()
     outcome = lattice_search(evaluate, lattice, groups, columns, ftol=ftol, max_rounds=max_rounds,
-                             jump=jump, flat_rtol=flat_rtol, polish=polish, progress=progress)
+                             jump=jump, flat_rtol=flat_rtol, polish=polish, min_step=min_step,
+                             progress=progress)
     wall = time.perf_counter() - t0
     records = [
         _record(evaluator, lattice, points, outcome.memo, res, crit, d, flat_rtol, ll_white[d], white_noise_nats)
@@ -172,8 +182,9 @@ def learn(evaluator: SharedEvaluator, criteria=CRITERIA, *, bounds=None, noise_r
     meta = {
         "kernel": name, "n": evaluator.data.n, "param": param, "mean": evaluator.mean,
         "bounds": {param: [float(lo), float(hi)], "noise_ratio": [float(nlo), float(nhi)]},
-        "grid": list(g), "levels": int(levels), "ftol": ftol, "flat_rtol": flat_rtol,
-        "final_step_ln": lattice.unit.tolist(), "criteria": list(criteria), "datasets": D,
+        "grid": list(g), "levels": {c: int(lv[c]) for c in criteria}, "ftol": ftol, "flat_rtol": flat_rtol,
+        "polish": list(polish),
+        "final_step_ln": {c: (lattice.unit * min_step[c]).tolist() for c in criteria}, "criteria": list(criteria), "datasets": D,
         "unique_points": outcome.unique_points, "factorizations": evaluator.factorizations,
         "rmse_passes": evaluator.rmse_passes, "rounds": outcome.rounds, "seconds": wall,
         "seconds_per_dataset": wall / D,

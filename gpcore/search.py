@@ -140,7 +140,7 @@ class SearchOutcome:
 
 
 def lattice_search(evaluate, lattice: Lattice, groups, columns, *, ftol=1e-10, max_rounds=200,
-                   start=None, jump=True, flat_rtol=0.0, polish=(), progress=None) -> SearchOutcome:
+                   start=None, jump=True, flat_rtol=0.0, polish=(), min_step=None, progress=None) -> SearchOutcome:
     """Run ``len(groups)`` pattern searches sharing every evaluation; minimise.
 
     Parameters
@@ -154,8 +154,9 @@ def lattice_search(evaluate, lattice: Lattice, groups, columns, *, ftol=1e-10, m
     lattice : Lattice
     groups, columns : sequences of equal length
         Search ``s`` minimises ``values[(point, groups[s])][columns[s]]``.
-    ftol : float
-        A move needs an improvement larger than ``ftol * |f(centre)|``.
+    ftol : float or dict
+        A move needs an improvement larger than ``ftol * |f(centre)|``; a dict
+        gives one value per group.
     max_rounds : int
         Rounds after the coarse grid before stopping unconverged.
     flat_rtol : float
@@ -165,6 +166,10 @@ def lattice_search(evaluate, lattice: Lattice, groups, columns, *, ftol=1e-10, m
     jump : bool
         Before polling, move each search to the best memoised point on its
         current lattice (free: other searches paid for it).
+    min_step : dict, optional
+        ``{group: step}`` (a power of 2 in finest-lattice units, default 1):
+        searches of that group stop once their step would drop below it, i.e.
+        they use a coarser final lattice.
     polish : collection of groups
         Searches of these groups end with one off-lattice step to the vertex of
         a separable parabola through their final stencil (``polished`` when it
@@ -179,8 +184,14 @@ def lattice_search(evaluate, lattice: Lattice, groups, columns, *, ftol=1e-10, m
     groups, columns = list(groups), [int(c) for c in columns]
     if len(groups) != len(columns) or not groups:
         raise ValueError(f"groups and columns must be non-empty and of equal length, got {len(groups)}, {len(columns)}")
-    if not ftol >= 0:
-        raise ValueError(f"ftol must be >= 0, got {ftol!r}")
+    tol = dict(ftol) if isinstance(ftol, dict) else {g: ftol for g in set(groups)}
+    if set(groups) - set(tol) or not all(t >= 0 for t in tol.values()):
+        raise ValueError(f"ftol must be >= 0 (one value, or one per group of {sorted(set(groups))}), got {ftol!r}")
+    ftols = [float(tol[g]) for g in groups]
+    ms = dict(min_step or {})
+    if any(int(v) != v or v < 1 or (int(v) & (int(v) - 1)) for v in ms.values()):
+        raise ValueError(f"min_step values must be powers of 2 >= 1, got {min_step!r}")
+    min_steps = [int(ms.get(g, 1)) for g in groups]
     S = len(groups)
     memo: dict = {}
     results = [SearchResult(index=(), value=np.inf) for _ in range(S)]
@@ -233,7 +244,8 @@ def lattice_search(evaluate, lattice: Lattice, groups, columns, *, ftol=1e-10, m
             {p: [s for s in range(S) if centres[s] == p] for p in set(centres)})
         step0 = lattice.coarse_step // 2
     steps = [step0] * S
-    active = [step0 >= 1 for _ in range(S)]
+    active = [step0 >= min_steps[s] for s in range(S)]
+    final_step = [max(1, step0) for _ in range(S)]
     for s in range(S):
         results[s].converged = not active[s]
 
@@ -257,7 +269,7 @@ def lattice_search(evaluate, lattice: Lattice, groups, columns, *, ftol=1e-10, m
             if not active[s]:
                 continue
             if jump:
-                centres[s] = _best_on_lattice(memo, groups[s], columns[s], centres[s], steps[s], ftol)
+                centres[s] = _best_on_lattice(memo, groups[s], columns[s], centres[s], steps[s], ftols[s])
             polls[s] = neighbours(centres[s], steps[s])
             for q in polls[s]:
                 requests.setdefault(q, set()).add(groups[s])
@@ -274,13 +286,14 @@ def lattice_search(evaluate, lattice: Lattice, groups, columns, *, ftol=1e-10, m
             if poll:
                 vals = np.array([f(s, q) for q in poll])
                 best = int(np.argmin(vals))
-            if poll and vals[best] < fc - ftol * abs(fc):
+            if poll and vals[best] < fc - ftols[s] * abs(fc):
                 centres[s] = poll[best]
                 continue
             last_stencil[s] = poll
+            final_step[s] = steps[s]
             steps[s] //= 2
             flat = bool(poll) and flat_rtol > 0 and np.max(np.abs(vals - fc)) <= flat_rtol * abs(fc)
-            if steps[s] < 1 or flat:
+            if steps[s] < min_steps[s] or flat:
                 active[s] = False
                 results[s].converged = True
                 results[s].stopped_flat = flat
@@ -288,7 +301,7 @@ def lattice_search(evaluate, lattice: Lattice, groups, columns, *, ftol=1e-10, m
     size = lattice.size
     lattice_centres = list(centres)
     if polish:
-        _polish(run, f, lattice, groups, polish, centres, results, ftol)
+        _polish(run, f, lattice, groups, polish, centres, results, ftols, final_step)
     for s in range(S):
         r, c = results[s], centres[s]
         r.index, r.value = c, f(s, c)
@@ -301,13 +314,14 @@ def lattice_search(evaluate, lattice: Lattice, groups, columns, *, ftol=1e-10, m
                          unique_points=len({p for p, _ in memo}), seconds=time.perf_counter() - t_start)
 
 
-def _polish(run, f, lattice, groups, polish, centres, results, ftol):
+def _polish(run, f, lattice, groups, polish, centres, results, ftols, final_step):
     """One off-lattice step to the vertex of a separable parabola through the final stencil.
 
-    Per axis ``k`` with both neighbours ``c +- e_k`` evaluated and positive
-    curvature ``f_- - 2 f_c + f_+``, the vertex offset ``(f_- - f_+) / (2 curv)``
-    (clipped to half a finest step); the point ``c + delta`` is evaluated when
-    the model predicts more than ``ftol |f(c)|`` of improvement, and becomes
+    Per axis ``k`` with both neighbours ``c +- h e_k`` evaluated (``h`` the
+    search's last step) and positive curvature ``f_- - 2 f_c + f_+``, the
+    vertex offset ``h (f_- - f_+) / (2 curv)`` (clipped to ``h / 2``); the point
+    ``c + delta`` is evaluated when
+    the model predicts more than ``ftols[s] |f(c)|`` of improvement, and becomes
     the result if it is better.
     """
     requests, askers = {}, {}
@@ -316,11 +330,11 @@ def _polish(run, f, lattice, groups, polish, centres, results, ftol):
             continue
         c = centres[s]
         fc = f(s, c)
-        delta, gain = np.zeros(lattice.ndim), 0.0
+        delta, gain, h = np.zeros(lattice.ndim), 0.0, final_step[s]
         for k in range(lattice.ndim):
             lo, hi = list(c), list(c)
-            lo[k] -= 1
-            hi[k] += 1
+            lo[k] -= h
+            hi[k] += h
             if not (lattice.inside(lo) and lattice.inside(hi)):
                 continue
             try:
@@ -330,9 +344,10 @@ def _polish(run, f, lattice, groups, polish, centres, results, ftol):
             curv = fm - 2.0 * fc + fp
             if not (np.isfinite(curv) and curv > 0):
                 continue
-            delta[k] = np.clip(0.5 * (fm - fp) / curv, -0.5, 0.5)
-            gain += delta[k] * (fm - fp) / 2.0 - 0.5 * curv * delta[k] ** 2
-        if gain > ftol * abs(fc):
+            x = np.clip(0.5 * (fm - fp) / curv, -0.5, 0.5)  # in units of h
+            delta[k] = x * h
+            gain += x * (fm - fp) / 2.0 - 0.5 * curv * x**2
+        if gain > ftols[s] * abs(fc):
             q = tuple(float(ci + di) for ci, di in zip(c, delta))
             requests.setdefault(q, set()).add(groups[s])
             askers.setdefault(q, []).append(s)

@@ -209,7 +209,7 @@ def test_mle_recovers_known_hyperparameters_with_a_tolerance_shrinking_with_n():
         data = Datasets(X, T, np.repeat(np.eye(3)[None], draws, 0), [("gp", i) for i in range(draws)])
         res = learn(SharedEvaluator("ks", data), criteria=("mle",), bounds=(0.05, 1.5),
                     noise_ratio_bounds=(0.03, 2.0), grid=5, levels=3)
-        step = np.array(res.meta["final_step_ln"])
+        step = np.array(res.meta["final_step_ln"]["mle"])
         std = _fisher_std(X, ls, sn)
         tol = 4.0 * std + step / 2
         tols.append(tol)
@@ -387,3 +387,18 @@ def test_polish_moves_off_the_lattice_to_the_parabola_vertex():
         assert np.allclose(lat.coords(res.index), m, atol=1e-12)  # exact for a separable parabola
     plain = lattice_search(_bowls(minima, lat, []), lat, ["a", "a"], [0, 1])
     assert all(not r.polished and r.value > 0 for r in plain.results)
+
+
+def test_a_coarser_final_step_per_group_and_its_polish():
+    lat = Lattice((0.0, 0.0), (1.0, 1.0), (5, 5), 3)  # finest step 1/32
+    minima = np.array([[0.53, 0.31], [0.53, 0.31]])
+    out = lattice_search(_bowls(minima, lat, []), lat, ["fine", "coarse"], [0, 1], min_step={"coarse": 2})
+    fine, coarse = out.results
+    assert np.all(np.abs(lat.coords(fine.index) - minima[0]) <= lat.unit / 2 + 1e-12)
+    assert np.all(np.asarray(coarse.index) % 2 == 0)  # stopped on the lattice of step 2
+    assert np.all(np.abs(lat.coords(coarse.index) - minima[1]) <= lat.unit + 1e-12)
+    assert coarse.polls < fine.polls
+    pol = lattice_search(_bowls(minima, lat, []), lat, ["coarse"], [1], min_step={"coarse": 2}, polish={"coarse"})
+    assert np.allclose(lat.coords(pol.results[0].index), minima[1], atol=1e-12)  # parabola through +-2 steps
+    with pytest.raises(ValueError, match="powers of 2"):
+        lattice_search(_bowls(minima, lat, []), lat, ["a"], [0], min_step={"a": 3})

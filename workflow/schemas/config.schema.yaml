@@ -133,7 +133,14 @@ properties:
           `levels` times; final step = ln(high/low) / ((grid - 1) 2^levels) per axis.
         properties:
           grid: {type: integer, minimum: 2, default: 5, description: "Coarse grid points per axis."}
-          levels: {type: integer, minimum: 0, default: 3, description: "Step halvings after the coarse grid."}
+          levels: {type: integer, minimum: 0, default: 3, description: "Step halvings after the coarse grid (MLE searches)."}
+          rmse_levels:
+            type: integer
+            minimum: 0
+            default: 2
+            description: >
+              Step halvings of the RMSE searches: the RMSE objective is flat near its
+              optimum, so one level less loses little RMSE and saves the costliest evaluations.
       table3:
         type: object
         additionalProperties: false

@@ -17,7 +17,8 @@ with threadpool_limits(snakemake.threads):
     log.info("%s N=%d: %d datasets, %d eval pixels", kernel, data.n, data.targets.shape[1], len(data.eval_dirs))
     ev = SharedEvaluator(kernel, data, mean=p.learning["mean"])
     res = learn(ev, p.learning["criteria"], noise_ratio_bounds=p.learning["noise_ratio_bounds"],
-                grid=p.learning["search"]["grid"], levels=p.learning["search"]["levels"],
+                grid=p.learning["search"]["grid"],
+                levels={"mle": p.learning["search"]["levels"], "rmse": p.learning["search"]["rmse_levels"]},
                 progress=lambda k, a, new: log.info("round %d: %d searches active, %d new points", k, a, new))
 meta = {**res.meta, "provenance": provenance(snakemake.config)}
 atomic_write_json(snakemake.output.json, {"meta": meta, "records": res.records})
