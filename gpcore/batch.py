@@ -31,12 +31,11 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg
 
 from . import kernels as _kernels
 from .equirect import EquirectLookup, pixel_directions, pixel_solid_angles
 from .likelihood import profiled_log_likelihood_from_factor
-from .linalg import CholeskyError, guarded_cholesky
+from .linalg import CholeskyError, ShiftedTridiagonal, guarded_cholesky
 from .metrics import rmse as _rmse
 from .regression import check_mean, whitened_residuals
 from .sphere import check_unit_vectors, chordal_distances, fibonacci_sphere
@@ -190,16 +189,29 @@ class SharedEvaluator:
     cache_bytes : float
         Largest memory for the cached cross distances (``8 P n`` bytes per
         distinct rotation); beyond it they are recomputed block by block.
+    tridiagonal_min_points : int
+        A ``v`` asked at this many noise ratios or more in one call is
+        tridiagonalised once (:class:`gpcore.linalg.ShiftedTridiagonal`, ~4.4
+        Choleskys at n = 2000 here) and each noise ratio then costs ``O(n)`` plus
+        the half solves; below it, one guarded Cholesky per point.
     """
 
-    def __init__(self, kernel: str, data: Datasets, mean="gls", cache_bytes=3e9):
+    def __init__(self, kernel: str, data: Datasets, mean="gls", cache_bytes=3e9, tridiagonal_min_points=6):
         if kernel not in _kernels.HYPER_NAMES:
             raise ValueError(f"unknown kernel {kernel!r}; expected one of {', '.join(_kernels.KERNEL_NAMES)}")
         self.kernel_name, self.data, self.mean = kernel, data, check_mean(mean)
+        if int(tridiagonal_min_points) < 1:
+            raise ValueError(f"tridiagonal_min_points must be >= 1, got {tridiagonal_min_points!r}")
+        self.tridiagonal_min_points = int(tridiagonal_min_points)
         self.param = _kernels.HYPER_NAMES[kernel]
         self.distances = chordal_distances(data.X)
-        self.factorizations = 0
+        self.factorizations = 0  # guarded Choleskys
+        self.tridiagonal_forms = 0  # K = Q T Q^T, one per v with many noise ratios
+        self.shift_factors = 0  # noise ratios factored from a tridiagonal form
+        self.tridiagonal_fallbacks = 0  # ... that needed the guarded Cholesky instead
         self.rmse_passes = 0
+        #: wall seconds spent per step: kernel matrices, Cholesky, eq 25 + alpha solves, RMSE passes
+        self.seconds = {"kernel": 0.0, "cholesky": 0.0, "solves": 0.0, "rmse": 0.0}
         self._groups = []
         if data.has_rmse:
             R = data.rotations
@@ -242,43 +254,69 @@ class SharedEvaluator:
             t0 = time.perf_counter()
             K = np.empty((n, n))
             _kernel_blocks(kern, self.distances, out=K)  # = covariance_matrix(kern, 0, distances=...)
+            self.seconds["kernel"] += time.perf_counter() - t0
             t_k = (time.perf_counter() - t0) / len(idx)
             rmse_here = any(with_rmse[i] for i in idx)
             alphas = {}
+            tri = None
+            if len(idx) >= self.tridiagonal_min_points:
+                t0 = time.perf_counter()
+                tri = ShiftedTridiagonal(K, context=f"kernel {kern!r}, n={n}")
+                self.tridiagonal_forms += 1
+                self.seconds["cholesky"] += time.perf_counter() - t0
             for i in idx:
                 t0 = time.perf_counter()
                 sn = points[i][1]
-                Q = K.copy()
-                Q.flat[:: n + 1] += sn * sn
                 try:
-                    fact = guarded_cholesky(Q, context=f"kernel {kern!r}, noise_ratio={sn:g}, n={n}")
+                    fact = self._factor(K, tri, kern, sn)
                 except CholeskyError:
                     out[i] = PointValues(v, sn, np.full(T.shape[1], -np.inf), failed=True)
                     if rmse_here:
                         out[i].rmse = out[i].rmse_sa = np.full(T.shape[1], np.inf)
                     continue
-                del Q
-                self.factorizations += 1
+                t1 = time.perf_counter()
+                self.seconds["cholesky"] += t1 - t0
                 ll = np.atleast_1d(profiled_log_likelihood_from_factor(fact, T, self.mean))
                 out[i] = PointValues(v, sn, ll, relative_jitter=fact.info.relative_jitter)
                 if rmse_here:
                     w = whitened_residuals(fact, T, self.mean)
-                    alpha = scipy.linalg.solve_triangular(fact.L, w.z, lower=True, trans="T", check_finite=False)
+                    alpha = fact.solve_upper(w.z)
                     alphas[i] = (alpha * w.scale, w.mean_value)
+                self.seconds["solves"] += time.perf_counter() - t1
                 out[i].seconds = time.perf_counter() - t0 + t_k
             if alphas:
                 t0 = time.perf_counter()
                 self._rmse_pass(kern, alphas, out)
+                self.seconds["rmse"] += time.perf_counter() - t0
                 dt = (time.perf_counter() - t0) / len(alphas)
                 for i in alphas:
                     out[i].seconds += dt
         return out
 
+    def _factor(self, K, tri, kern, sn):
+        """Factor of ``K + sn^2 I``: from the tridiagonal form when there is one, else the guarded Cholesky.
+
+        A shift the tridiagonal factor rejects falls back to the guarded
+        Cholesky (counted in ``tridiagonal_fallbacks``).
+        """
+        if tri is not None:
+            try:
+                fact = tri.factor(sn * sn)
+                self.shift_factors += 1
+                return fact
+            except CholeskyError:
+                self.tridiagonal_fallbacks += 1
+        Q = K.copy()
+        Q.flat[:: len(K) + 1] += sn * sn
+        fact = guarded_cholesky(Q, context=f"kernel {kern!r}, noise_ratio={sn:g}, n={len(K)}")
+        self.factorizations += 1
+        return fact
+
     def _rmse_pass(self, kern, alphas, out):
         """Eq 13 at the rotated eval grid for every (noise ratio, dataset) of one ``v``."""
         self.rmse_passes += 1
         data, keys = self.data, list(alphas)
-        D, n = data.targets.shape[1], data.n
+        D = data.targets.shape[1]
         rm = {i: np.empty(D) for i in keys}
         rs = {i: np.empty(D) for i in keys}
         for members, pixels, cross in zip(self._groups, self._pixels, self._cross):

@@ -187,6 +187,8 @@ def learn(evaluator: SharedEvaluator, criteria=CRITERIA, *, bounds=None, noise_r
         "final_step_ln": {c: (lattice.unit * min_step[c]).tolist() for c in criteria}, "criteria": list(criteria), "datasets": D,
         "unique_points": outcome.unique_points, "factorizations": evaluator.factorizations,
         "rmse_passes": evaluator.rmse_passes, "rounds": outcome.rounds, "seconds": wall,
+        "seconds_by_step": dict(evaluator.seconds), "tridiagonal_forms": evaluator.tridiagonal_forms,
+        "shift_factors": evaluator.shift_factors, "tridiagonal_fallbacks": evaluator.tridiagonal_fallbacks,
         "seconds_per_dataset": wall / D,
     }
     return LearningResult(records=records, meta=meta, points=points)

@@ -63,42 +63,106 @@ def support_figure(medians, rmse_tol, ll_tol):
     return fig
 
 
-def _levels(z, num=14):
-    z = z[np.isfinite(z)]
-    lv = np.unique(np.quantile(z, np.linspace(0, 1, num)))
-    return lv if len(lv) > 1 else np.array([z.min() - 1, z.min() + 1])
+def excess_over_optimum(field, z):
+    """What Figure 4 contours: the distance of each grid value from the grid's best, always >= 0.
+
+    ``ll``: ``max ln L - ln L`` in nats; ``rmse``: ``RMSE / min RMSE - 1``.
+    Non-finite entries (failed factorisations) stay ``nan``.
+    """
+    z = np.where(np.isfinite(z), np.asarray(z, dtype=np.float64), np.nan)
+    if not np.isfinite(z).any():
+        raise ValueError(f"figure 4: no finite {field} value on the grid")
+    if field == "ll":
+        return np.nanmax(z) - z
+    best = np.nanmin(z)
+    if not best > 0:
+        raise ValueError(f"figure 4: the smallest RMSE on the grid is {best!r}, expected > 0")
+    return z / best - 1.0
+
+
+def contour_levels(excess, floor, num=12):
+    """``num`` log-spaced contour levels from ``floor`` to the largest excess (at least two)."""
+    top = float(np.nanmax(excess))
+    low = max(float(floor), top * 1e-6)
+    return np.geomspace(low, max(top, 10 * low), num)
+
+
+# panel field -> (title, colour-bar label, smallest level, colour map): red = high likelihood / high RMSE
+_F4_FIELDS = {
+    "ll": ("log likelihood", r"$\ln L_{max} - \ln L$ (nats)", 0.1, "coolwarm_r"),
+    "rmse": ("RMSE", r"RMSE / RMSE$_{min}$ - 1", 1e-4, "coolwarm"),
+}
 
 
 def figure4_figure(grids):
-    """Top row: profiled log likelihood (eq 25); bottom: RMSE; one column per kernel, both optima marked."""
+    """Figure 4: contours of the profiled log likelihood (eq 25, top) and RMSE (bottom) per kernel.
+
+    Each panel fills log-spaced levels of :func:`excess_over_optimum`, so the
+    basin around the optimum is resolved however large the range of the
+    objective; red is a high likelihood (top) or a high RMSE (bottom), as in
+    the paper. The optimum of the panel's criterion is a green dot in a red
+    ring, the other criterion's a black dot; dashed lines mark the learner's
+    search bounds (grids carrying ``bounds_value`` / ``bounds_noise_ratio``).
+    """
+    from matplotlib.colors import LogNorm
+    from matplotlib.lines import Line2D
+
     k = len(grids)
-    fig, axes = plt.subplots(2, k, figsize=(3.3 * k, 6.2), squeeze=False)
+    fig, axes = plt.subplots(2, k, figsize=(3.6 * k, 6.6), squeeze=False)
     for j, g in enumerate(grids):
         param, kernel = str(g["param"]), str(g["kernel"])
-        x, y = g["v"], g["noise_ratio"]
-        for i, (field, name) in enumerate((("ll", "log likelihood"), ("rmse", "RMSE"))):
+        x, y = np.asarray(g["v"]), np.asarray(g["noise_ratio"])
+        for i, field in enumerate(("ll", "rmse")):
+            title, label, floor, cmap = _F4_FIELDS[field]
             ax = axes[i, j]
-            z = g[field].T  # (noise ratio, value)
-            cs = ax.contour(x, y, z, levels=_levels(z), cmap="coolwarm", linewidths=0.9)
-            ax.clabel(cs, cs.levels[::3], fontsize=5, fmt="%.3g")
+            ex = excess_over_optimum(field, np.asarray(g[field]).T)  # (noise ratio, value)
+            lv = contour_levels(ex, floor)
+            shown = np.clip(np.nan_to_num(ex, nan=lv[-1]), lv[0], lv[-1])
+            cf = ax.contourf(x, y, shown, levels=lv, cmap=cmap, norm=LogNorm(lv[0], lv[-1]), extend="neither")
+            ax.contour(x, y, shown, levels=lv, colors="k", linewidths=0.3, alpha=0.5)
+            cb = fig.colorbar(cf, ax=ax, pad=0.02, fraction=0.06)
+            decades = np.arange(np.ceil(np.log10(lv[0])), np.floor(np.log10(lv[-1])) + 1)
+            cb.set_ticks(10.0**decades)
+            cb.ax.yaxis.set_major_formatter(LogFormatterSciNotation())
+            cb.ax.yaxis.set_minor_formatter(NullFormatter())
+            cb.set_label(label, fontsize=6)
+            cb.ax.tick_params(labelsize=5)
             own, other = ("mle", "rmse") if field == "ll" else ("rmse", "mle")
-            for crit, colour, size in ((own, "C2", 60), (other, "k", 25)):
-                key = f"{crit}_optimum"
-                if key in g:
-                    ax.scatter(*g[key], s=size, color=colour, zorder=3,
-                               edgecolor="r" if crit == own else "none", linewidth=1.5,
-                               label=f"{crit.upper()} optimum")
-            ax.set(xscale="linear" if param == "sg" else "log", yscale="log",
-                   xlabel=_SYMBOL.get(param, param), ylabel=r"$\sigma'_n$",
-                   title=f"({'abcdefgh'[i * k + j]}) {kernel}: {name}")
+            for crit in (other, own):
+                if f"{crit}_optimum" in g:
+                    mine = crit == own
+                    ax.scatter(*np.asarray(g[f"{crit}_optimum"]), s=55 if mine else 22, color="C2" if mine else "k",
+                               edgecolor="r" if mine else "w", linewidth=1.6 if mine else 0.6, zorder=4, clip_on=False)
+            for key, line in (("bounds_value", ax.axvline), ("bounds_noise_ratio", ax.axhline)):
+                for b in np.asarray(g.get(key, [])):
+                    line(b, color="0.3", ls="--", lw=0.8, zorder=3)
+            logx = param != "sg"
+            ax.set(xscale="log" if logx else "linear", yscale="log", xlabel=_SYMBOL.get(param, param),
+                   ylabel=r"$\sigma'_n$", title=f"({'abcdefgh'[i * k + j]}) {kernel}: {title}")
+            ax.title.set_fontsize(9)
+            ax.set_xlim(*_padded(x, logx)), ax.set_ylim(*_padded(y, True))
             for axis in (ax.xaxis, ax.yaxis):
                 axis.set_minor_formatter(NullFormatter())
-                if axis is ax.yaxis or param != "sg":
+                if axis is ax.yaxis or logx:
                     axis.set_major_formatter(LogFormatterSciNotation(labelOnlyBase=False, minor_thresholds=(0, 0)))
-            ax.legend(fontsize=5, loc="lower right")
-    fig.suptitle(f"{grids[0]['scene']}, N = {int(grids[0]['n'])}", fontsize=10)
-    fig.tight_layout()
+            ax.tick_params(labelsize=7)
+    handles = [
+        Line2D([], [], ls="", marker="o", ms=7, mfc="C2", mec="r", mew=1.6, label="optimum of the panel's criterion"),
+        Line2D([], [], ls="", marker="o", ms=4.5, mfc="k", mec="w", label="optimum of the other criterion"),
+        Line2D([], [], color="0.3", ls="--", lw=0.8, label="search bound"),
+    ]
+    fig.legend(handles=handles, loc="lower center", ncol=3, fontsize=7, frameon=False)
+    fig.suptitle(f"Figure 4: {grids[0]['scene']}, N = {int(grids[0]['n'])}: likelihood (top) and RMSE (bottom)",
+                 fontsize=10)
+    fig.tight_layout(rect=(0, 0.04, 1, 1))
     return fig
+
+
+def _padded(t, log, frac=0.04):
+    """Axis limits around the grid ``t`` widened by ``frac`` of its span, so markers on the edge show whole."""
+    a, b = (np.log(t[0]), np.log(t[-1])) if log else (t[0], t[-1])
+    pad = frac * (b - a)
+    return (np.exp(a - pad), np.exp(b + pad)) if log else (a - pad, b + pad)
 
 
 def tonemap(img, white):

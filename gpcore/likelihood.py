@@ -78,7 +78,7 @@ def log_likelihood_from_factor(fact: Factorization, t, sigma_f2, mean=0.0):
     ``mean`` as in :func:`profiled_log_likelihood` (default ``0.0``: eq 15 on
     ``t`` itself).
     """
-    n = fact.L.shape[0]
+    n = fact.n
     t2, one = check_targets(t, n)
     s2 = np.asarray(sigma_f2, dtype=np.float64)
     if s2.ndim > 1 or (s2.ndim == 1 and s2.shape[0] != t2.shape[1]):
@@ -99,7 +99,7 @@ def profiled_log_likelihood_from_factor(fact: Factorization, t, mean="gls", retu
     ``"sample"`` or a float). One triangular solve on ``[1, t]`` serves every
     column. With ``return_sigma_f2`` also returns ``q / n`` (eq 24).
     """
-    n = fact.L.shape[0]
+    n = fact.n
     t2, one = check_targets(t, n)
     w = whitened_residuals(fact, t2, check_mean(mean))
     flat = np.flatnonzero(w.centred_max <= CONSTANT_RTOL)

@@ -50,7 +50,6 @@ from dataclasses import dataclass
 from numbers import Real
 
 import numpy as np
-import scipy.linalg
 
 from .kernels import Kernel
 from .linalg import Factorization, guarded_cholesky
@@ -221,7 +220,7 @@ def whitened_residuals(fact: Factorization, t, mean="gls") -> Whitened:
     then ``L^-1 (t - f_c) = y - f_c h``. ``t`` is ``(n,)`` or ``(n, k)``.
     """
     mean = check_mean(mean)
-    n = fact.L.shape[0]
+    n = fact.n
     t2, _ = check_targets(t, n)
     scale = np.max(np.abs(t2), axis=0)
     scale[scale == 0.0] = 1.0
@@ -280,7 +279,7 @@ class GaussianProcess:
         t2, one = check_targets(t, len(X))
         fact = factorize(self.kernel, self.noise_ratio, X)
         w = whitened_residuals(fact, t2, self.mean)
-        alpha = scipy.linalg.solve_triangular(fact.L, w.z, lower=True, trans="T", check_finite=False)
+        alpha = fact.solve_upper(w.z)
         alpha *= w.scale
         sigma_f2 = w.quad / len(X)
         self.X = X.copy()

@@ -402,3 +402,28 @@ def test_a_coarser_final_step_per_group_and_its_polish():
     assert np.allclose(lat.coords(pol.results[0].index), minima[1], atol=1e-12)  # parabola through +-2 steps
     with pytest.raises(ValueError, match="powers of 2"):
         lattice_search(_bowls(minima, lat, []), lat, ["a"], [0], min_step={"a": 3})
+
+
+def test_tridiagonal_rows_equal_one_cholesky_per_point(monkeypatch):
+    data, _ = _datasets()
+    pts = [(0.7, s) for s in (1e-3, 0.01, 0.1, 0.5, 1.0, 2.0)]
+    chol = SharedEvaluator("kp1", data, tridiagonal_min_points=100)
+    tri = SharedEvaluator("kp1", data, tridiagonal_min_points=6)
+    a, b = chol.evaluate(pts, [True] * 6), tri.evaluate(pts, [True] * 6)
+    assert (chol.factorizations, chol.tridiagonal_forms) == (6, 0)
+    assert (tri.factorizations, tri.tridiagonal_forms, tri.shift_factors) == (0, 1, 6)
+    for p, q in zip(a, b):
+        np.testing.assert_allclose(q.ll, p.ll, rtol=1e-11)
+        np.testing.assert_allclose(q.rmse, p.rmse, rtol=1e-9)
+        np.testing.assert_allclose(q.rmse_sa, p.rmse_sa, rtol=1e-9)
+    # a shift the tridiagonal factor rejects is factored by the guarded Cholesky, and counted
+    from gpcore import linalg
+
+    def refuse(self, shift):
+        raise linalg.CholeskyError("refused")
+
+    monkeypatch.setattr(linalg.ShiftedTridiagonal, "factor", refuse)
+    fb = SharedEvaluator("kp1", data, tridiagonal_min_points=6)
+    c = fb.evaluate(pts, [False] * 6)
+    assert (fb.tridiagonal_fallbacks, fb.factorizations) == (6, 6)
+    np.testing.assert_allclose([p.ll for p in c], [p.ll for p in a], rtol=1e-12)

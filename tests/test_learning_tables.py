@@ -173,3 +173,20 @@ def test_reconstruction_ranking_and_claims():
     bad.loc[0, "rmse"] = np.inf
     with pytest.raises(ValueError, match="non-finite reconstruction RMSE"):
         reconstruction_summary(bad)
+
+
+def test_figure4_contours_the_excess_over_the_grid_optimum():
+    from gpcore.learning_plots import contour_levels, excess_over_optimum
+
+    ll = np.array([[-10.0, -3.0], [np.nan, -2.5]])
+    ex = excess_over_optimum("ll", ll)
+    assert np.allclose(ex[np.isfinite(ex)], [7.5, 0.5, 0.0]) and np.isnan(ex[1, 0])
+    rm = np.array([[0.2, 0.4], [0.25, np.inf]])
+    ex = excess_over_optimum("rmse", rm)
+    assert np.allclose(ex[0], [0.0, 1.0]) and np.isclose(ex[1, 0], 0.25) and np.isnan(ex[1, 1])
+    lv = contour_levels(np.array([0.0, 3.0, 1e3]), floor=0.1, num=5)
+    assert np.isclose(lv[0], 0.1) and np.isclose(lv[-1], 1e3) and np.allclose(np.diff(np.log(lv)), np.log(10))
+    with pytest.raises(ValueError, match="no finite ll"):
+        excess_over_optimum("ll", np.full((2, 2), np.nan))
+    with pytest.raises(ValueError, match="smallest RMSE"):
+        excess_over_optimum("rmse", np.zeros((2, 2)))

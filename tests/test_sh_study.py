@@ -1,6 +1,5 @@
 """The SH study: Er for all L, the adaptive search, convergence on a band-limited function, tables."""
 
-import shutil
 import subprocess
 import sys
 from pathlib import Path

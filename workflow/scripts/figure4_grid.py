@@ -18,10 +18,14 @@ values, ratios = grid_around(recs, bounds, p.grid)
 with threadpool_limits(snakemake.threads):
     maps = {p.scene: read_values(snakemake.input.scene, p.value)}
     data = load_sample_sets([snakemake.input.samples], [p.scene], maps, p.eval_resolution)
-    g = grid_evaluate(SharedEvaluator(kernel, data, mean=p.mean), values, ratios,
-                      progress=lambda i, a: log.info("row %d of %d done", i, a))
+    ev = SharedEvaluator(kernel, data, mean=p.mean)
+    g = grid_evaluate(ev, values, ratios, progress=lambda i, a: log.info("row %d of %d done", i, a))
 opt = {r["criterion"]: (r["value"], r["noise_ratio"]) for r in recs}
 atomic_savez(snakemake.output[0], **{k: (v[..., 0] if v.ndim == 3 else v) for k, v in g.items()},
              param=recs[0]["param"], kernel=kernel, scene=p.scene, n=data.n,
+             bounds_value=np.array(bounds[recs[0]["param"]]), bounds_noise_ratio=np.array(bounds["noise_ratio"]),
              **{f"{c}_optimum": np.array(v) for c, v in opt.items()})
 log.info("%s: %d x %d grid on %s N=%d", kernel, len(values), len(ratios), p.scene, data.n)
+log.info("%d tridiagonal forms, %d noise ratios factored from them (%d fell back to Cholesky), %d Choleskys; "
+         "seconds by step: %s", ev.tridiagonal_forms, ev.shift_factors, ev.tridiagonal_fallbacks, ev.factorizations,
+         ", ".join(f"{k} {v:.1f}" for k, v in ev.seconds.items()))

@@ -26,3 +26,4 @@ atomic_savez(snakemake.output.points, **res.memo_arrays())
 log.info("%d unique points, %d factorisations, %d RMSE passes, %.1f s (%.2f s per dataset); %d of %d flagged",
          meta["unique_points"], meta["factorizations"], meta["rmse_passes"], meta["seconds"],
          meta["seconds_per_dataset"], sum(r["flagged"] for r in res.records), len(res.records))
+log.info("seconds by step: %s", ", ".join(f"{k} {v:.1f}" for k, v in meta["seconds_by_step"].items()))

@@ -14,8 +14,11 @@ ratios = np.exp(np.linspace(np.log(lo), np.log(hi), p.learning["table3"]["noise_
 with threadpool_limits(snakemake.threads):
     maps = {s: read_values(f, p.value) for s, f in zip(p.scenes, snakemake.input.scenes)}
     data = load_sample_sets(snakemake.input.samples, p.sample_scenes, maps, p.learning["eval_resolution"])
-    prof = support_profile(SharedEvaluator(kernel, data, mean=p.learning["mean"]), p.learning["table3"]["supports"],
-                           ratios, p.learning["criteria"])
+    ev = SharedEvaluator(kernel, data, mean=p.learning["mean"])
+    prof = support_profile(ev, p.learning["table3"]["supports"], ratios, p.learning["criteria"])
 scenes, rs = zip(*data.labels)
 atomic_savez(snakemake.output[0], **prof, scenes=np.array(scenes), rs=np.array(rs), n=data.n)
 log.info("%s N=%d: %d supports x %d noise ratios for %d datasets", kernel, data.n, len(prof["v"]), len(ratios), len(rs))
+log.info("%d tridiagonal forms, %d noise ratios factored from them (%d fell back to Cholesky), %d Choleskys; "
+         "seconds by step: %s", ev.tridiagonal_forms, ev.shift_factors, ev.tridiagonal_fallbacks, ev.factorizations,
+         ", ".join(f"{k} {v:.1f}" for k, v in ev.seconds.items()))
