@@ -30,7 +30,7 @@ learning:
   noise_ratio_bounds: [0.001, 3.0]
   eval_resolution: {width: 128, height: 64}
   mean: gls
-  search: {grid: 5, levels: 3, rmse_levels: 2}
+  search: {grid: 9, levels: 3, rmse_levels: 1}
   table3: {supports: [0.2, 0.3, 0.4, 0.5, 0.6, 0.8, 1.0], noise_ratios: 9, rmse_tolerance: 0.05, ll_tolerance: 0.02}
   figure4: {scene: arch, n: 4000, grid: 21}
 

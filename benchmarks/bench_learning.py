@@ -80,8 +80,8 @@ def main():
     ap.add_argument("--rotations", type=int, default=5)
     ap.add_argument("--sk-datasets", type=int, default=2, help="datasets per N fitted by scikit-learn")
     ap.add_argument("--threads", type=int, default=1, help="BLAS threads for both")
-    ap.add_argument("--grid", type=int, default=5)
-    ap.add_argument("--levels", type=int, default=3)
+    ap.add_argument("--grid", type=int, default=9, help="coarse grid points per axis (config.yaml learning.search.grid)")
+    ap.add_argument("--levels", type=int, default=3, help="MLE step halvings (learning.search.levels)")
     args = ap.parse_args()
     bounds = kernels.DEFAULT_BOUNDS["ks"]["ls"]
     print(f"{'N':>5} {'D':>3} {'ours s/dataset':>15} {'sklearn s/dataset':>18} {'speed-up':>9} "

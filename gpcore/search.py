@@ -315,22 +315,28 @@ def lattice_search(evaluate, lattice: Lattice, groups, columns, *, ftol=1e-10, m
 
 
 def _polish(run, f, lattice, groups, polish, centres, results, ftols, final_step):
-    """One off-lattice step to the vertex of a separable parabola through the final stencil.
+    """One off-lattice step to the vertex of a quadratic model through the final stencil.
 
-    Per axis ``k`` with both neighbours ``c +- h e_k`` evaluated (``h`` the
-    search's last step) and positive curvature ``f_- - 2 f_c + f_+``, the
-    vertex offset ``h (f_- - f_+) / (2 curv)`` (clipped to ``h / 2``); the point
-    ``c + delta`` is evaluated when
-    the model predicts more than ``ftols[s] |f(c)|`` of improvement, and becomes
-    the result if it is better.
+    In units of the search's last step ``h``, per axis ``k`` with both
+    neighbours ``c +- h e_k`` evaluated: slope ``b_k = (f_+ - f_-) / 2`` and
+    curvature ``A_kk = f_- - 2 f_c + f_+``. In 2-D the cross term ``A_12``
+    comes from one more lattice point, the corner ``c + h (s_1, s_2)`` towards
+    the separable vertex (memoised or evaluated, shared like any poll); when
+    ``A`` is positive definite the step is the Newton step ``-A^{-1} b``
+    (clipped to the stencil, ``|x_k| <= 1``), which follows tilted valleys
+    (the likelihood's ``(l_s, sn')`` basins are); otherwise each axis with
+    ``A_kk > 0`` takes its own vertex ``-b_k / A_kk`` clipped to ``1/2``. The
+    point is evaluated when the model predicts more than ``ftols[s] |f(c)|``
+    of improvement, and becomes the result if it is better.
     """
-    requests, askers = {}, {}
+    models = {}
+    corners, corner_askers = {}, {}
     for s, r in enumerate(results):
         if groups[s] not in polish or not r.converged or r.stopped_flat:
             continue
-        c = centres[s]
+        c, h = centres[s], final_step[s]
         fc = f(s, c)
-        delta, gain, h = np.zeros(lattice.ndim), 0.0, final_step[s]
+        b, curv = np.zeros(lattice.ndim), np.full(lattice.ndim, np.nan)
         for k in range(lattice.ndim):
             lo, hi = list(c), list(c)
             lo[k] -= h
@@ -341,14 +347,34 @@ def _polish(run, f, lattice, groups, polish, centres, results, ftols, final_step
                 fm, fp = f(s, tuple(lo)), f(s, tuple(hi))
             except KeyError:
                 continue
-            curv = fm - 2.0 * fc + fp
-            if not (np.isfinite(curv) and curv > 0):
-                continue
-            x = np.clip(0.5 * (fm - fp) / curv, -0.5, 0.5)  # in units of h
-            delta[k] = x * h
-            gain += x * (fm - fp) / 2.0 - 0.5 * curv * x**2
+            b[k], curv[k] = 0.5 * (fp - fm), fm - 2.0 * fc + fp
+        models[s] = (c, h, fc, b, curv)
+        if lattice.ndim == 2 and np.all(np.isfinite(curv) & (curv > 0)):
+            sign = np.where(b > 0, -1, 1)  # towards the separable vertex
+            q = tuple(int(ci + si * h) for ci, si in zip(c, sign))
+            if lattice.inside(q):
+                corners.setdefault(q, set()).add(groups[s])
+                corner_askers.setdefault(q, []).append(s)
+    run({q: g for q, g in corners.items()}, corner_askers)
+    requests, askers = {}, {}
+    for s, (c, h, fc, b, curv) in models.items():
+        x = None
+        if lattice.ndim == 2 and np.all(np.isfinite(curv) & (curv > 0)):
+            sign = np.where(b > 0, -1, 1)
+            q = tuple(int(ci + si * h) for ci, si in zip(c, sign))
+            results[s].polls += 1
+            fq = f(s, q) if lattice.inside(q) else np.nan
+            a12 = (fq - fc - b @ sign - 0.5 * curv.sum()) * sign[0] * sign[1]
+            A = np.array([[curv[0], a12], [a12, curv[1]]])
+            if np.isfinite(a12) and np.linalg.det(A) > 0:
+                x = np.clip(-np.linalg.solve(A, b), -1.0, 1.0)
+                gain = -(b @ x + 0.5 * x @ A @ x)
+        if x is None:
+            ok = np.isfinite(curv) & (curv > 0)
+            x = np.where(ok, np.clip(-b / np.where(ok, curv, 1.0), -0.5, 0.5), 0.0)
+            gain = float(np.sum(np.where(ok, -(b * x + 0.5 * curv * x**2), 0.0)))
         if gain > ftols[s] * abs(fc):
-            q = tuple(float(ci + di) for ci, di in zip(c, delta))
+            q = tuple(float(ci + xi * h) for ci, xi in zip(c, x))
             requests.setdefault(q, set()).add(groups[s])
             askers.setdefault(q, []).append(s)
     run(requests, askers)

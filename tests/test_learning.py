@@ -427,3 +427,25 @@ def test_tridiagonal_rows_equal_one_cholesky_per_point(monkeypatch):
     c = fb.evaluate(pts, [False] * 6)
     assert (fb.tridiagonal_fallbacks, fb.factorizations) == (6, 6)
     np.testing.assert_allclose([p.ll for p in c], [p.ll for p in a], rtol=1e-12)
+
+
+def test_polish_follows_a_tilted_valley_with_the_cross_term():
+    """f = (x - m)^T A (x - m) with a strong cross term: the 2-D quadratic step lands on m."""
+    lat = Lattice((0.0, 0.0), (1.0, 1.0), (5, 5), 2)
+    m = np.array([0.47, 0.58])
+    A = np.array([[1.0, 0.8], [0.8, 1.0]])
+
+    def evaluate(requests):
+        out = {}
+        for p, groups in requests.items():
+            e = lat.coords(p) - m
+            for g in groups:
+                out[(p, g)] = np.array([e @ A @ e])
+        return out
+
+    res = lattice_search(evaluate, lat, ["a"], [0], polish={"a"}).results[0]
+    assert res.polished and np.allclose(lat.coords(res.index), m, atol=1e-12)
+    # the separable vertex alone (no cross term) would stop short of the minimum
+    c = np.round((m - 0.0) / lat.unit) * lat.unit
+    g = 2 * A @ (c - m)
+    assert np.linalg.norm(c - g / (2 * np.diag(A)) - m) > 1e-3

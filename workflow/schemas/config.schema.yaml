@@ -131,13 +131,18 @@ properties:
           Shared lattice pattern search in (ln hyperparameter, ln noise ratio): a coarse grid of
           `grid` points per axis (bounds included), then compass polls with the step halved
           `levels` times; final step = ln(high/low) / ((grid - 1) 2^levels) per axis.
+          A dense coarse grid is cheap (each of its hyperparameter values is one tridiagonal
+          form serving all its noise ratios) and keeps the searches out of the local optima
+          of the rough kp0/kp1 surfaces. MLE searches need the fine final step (ln(200)/32 = 0.083
+          for ls, with the quadratic polish on top): the likelihood's curvature grows with N, and
+          at N = 4000 one step of 0.17 costs up to 1 nat.
         properties:
-          grid: {type: integer, minimum: 2, default: 5, description: "Coarse grid points per axis."}
+          grid: {type: integer, minimum: 2, default: 9, description: "Coarse grid points per axis."}
           levels: {type: integer, minimum: 0, default: 3, description: "Step halvings after the coarse grid (MLE searches)."}
           rmse_levels:
             type: integer
             minimum: 0
-            default: 2
+            default: 1
             description: >
               Step halvings of the RMSE searches: the RMSE objective is flat near its
               optimum, so one level less loses little RMSE and saves the costliest evaluations.
