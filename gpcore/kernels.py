@@ -52,9 +52,9 @@ DEFAULT_BOUNDS = {
 _GRAM_CHUNK_ELEMENTS = 500_000
 
 # kernel values below this in magnitude are returned as 0 (see Kernel.__call__)
-_TINY = 1e-150
-# exp(-346) < 1e-150: ks exponents beyond this give 0 without calling exp
-_KS_MAX_EXPONENT = 346.0
+_TINY = 1e-30
+# exp(-70) < 1e-30: ks exponents beyond this give 0 without calling exp
+_KS_MAX_EXPONENT = 70.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -107,11 +107,15 @@ class Kernel:
     def __call__(self, r) -> np.ndarray:
         """``k(r)`` for chordal distances ``r`` (any shape, values in [0, 2]).
 
-        Values below ``1e-150`` in magnitude are returned as 0: next to
-        ``k(0) = 1`` they change nothing in float64, but left in ``K`` their
-        products underflow to subnormal numbers inside the Cholesky
-        factorisation, which is then several times slower (ks with
-        ``ls = 0.04``, eq 36 at n = 4000, has 30% of its entries there).
+        Values below ``1e-30`` in magnitude are returned as 0. Next to
+        ``k(0) = 1`` they change nothing in float64: zeroing them moves a row
+        of ``K`` by at most ``n 1e-30`` (4e-26 at n = 4000), twenty orders of
+        magnitude below the smallest eigenvalue of ``K + sn'^2 I`` the
+        learners use (``sn' >= 1e-3``). Left in ``K``, their products
+        underflow to subnormal numbers inside the Cholesky factorisation,
+        which is then up to 2.7x slower (ks with ``ls = 0.0115`` at n = 4000:
+        1.50 s with a 1e-150 threshold, 0.68 s with 1e-30, same ``ln |K|`` to
+        13 digits).
         """
         r = np.asarray(r, dtype=np.float64)
         v = self.value

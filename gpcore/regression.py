@@ -27,9 +27,9 @@ Numerics:
 - chordal distances below 0.1 are recomputed as ``|x - y|`` (the Gram formula
   ``sqrt(2 - 2 x.y)`` gives ``~1e-8`` for a point with itself), so kernels that
   are linear in ``r`` at 0 (kp0, kgd) see exact self- and near-duplicate distances;
-- kernel values below 1e-150 in magnitude are stored as 0: they are nothing
+- kernel values below 1e-30 in magnitude are stored as 0: they are nothing
   next to ``k(0) = 1``, but their products underflow to subnormal numbers and
-  slowed the n = 4000 Cholesky of ks (``ls = 0.04``) seven-fold;
+  slow the n = 4000 Cholesky of ks with a small ``ls`` up to seven-fold;
 - ``Q'`` may need jitter when ``noise_ratio`` is 0: ks with a large ``ls`` or
   (near-)duplicate directions make ``K`` numerically singular, and the guarded
   Cholesky adds the smallest relative jitter that works and records it in

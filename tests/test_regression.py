@@ -204,19 +204,25 @@ def test_small_distances_are_accurate(sep):
 
 
 def test_tiny_kernel_values_are_flushed_so_the_factor_has_no_subnormals():
-    """ks with a small ls has entries down to 1e-300 and below; their products go subnormal."""
+    """ks with a small ls has entries down to 1e-300 and below; their products go subnormal.
+
+    Values under 1e-30 are flushed (gpcore.kernels); the factor is then free of
+    subnormals and the log determinant is that of the unflushed matrix.
+    """
     X = sphere.fibonacci_sphere(600)
     k = kernels.make("ks", ls=0.03)
     raw = np.exp(-0.5 * (sphere.chordal_distances(X) / 0.03) ** 2)
     assert np.any((raw > 0.0) & (raw < 1e-150))  # the plain formula has them
     K = k.gram(X)
-    assert not np.any((K > 0.0) & (K < 1e-150))  # the kernel flushes them
-    np.testing.assert_allclose(K, raw, rtol=1e-13, atol=1e-150)
+    assert not np.any((K > 0.0) & (K < 1e-30))  # the kernel flushes them
+    np.testing.assert_allclose(K, raw, rtol=1e-13, atol=1e-30)
     Q = covariance_matrix(k, 0.5, X)
-    assert not np.any((Q > 0.0) & (Q < 1e-150))
-    L = factorize(k, 0.5, X).L
-    assert not np.any((L != 0.0) & (np.abs(L) < np.finfo(float).tiny))
-    np.testing.assert_allclose(Q, k.gram(X) + 0.25 * np.eye(600), rtol=0, atol=1e-150)
+    assert not np.any((Q > 0.0) & (Q < 1e-30))
+    f = factorize(k, 0.5, X)
+    assert not np.any((f.L != 0.0) & (np.abs(f.L) < np.finfo(float).tiny))
+    np.testing.assert_allclose(Q, k.gram(X) + 0.25 * np.eye(600), rtol=0, atol=1e-30)
+    exact = np.linalg.slogdet(raw + 0.25 * np.eye(600))[1]
+    assert f.logdet() == pytest.approx(exact, rel=1e-13)
 
 
 def test_validation_messages():
