@@ -306,9 +306,7 @@ class SharedEvaluator:
                 return fact
             except CholeskyError:
                 self.tridiagonal_fallbacks += 1
-        Q = K.copy()
-        Q.flat[:: len(K) + 1] += sn * sn
-        fact = guarded_cholesky(Q, context=f"kernel {kern!r}, noise_ratio={sn:g}, n={len(K)}")
+        fact = guarded_cholesky(K, shift=sn * sn, context=f"kernel {kern!r}, noise_ratio={sn:g}, n={len(K)}")
         self.factorizations += 1
         return fact
 

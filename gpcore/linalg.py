@@ -17,6 +17,7 @@ caller then takes the guarded Cholesky (and records it).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 import scipy.linalg
@@ -68,34 +69,46 @@ class FactorizationInfo:
 
 @dataclass(frozen=True)
 class Factorization:
-    """Lower Cholesky factor ``L`` of ``A + jitter I`` and how it was obtained."""
+    """Lower Cholesky factor of ``A + jitter I`` and how it was obtained.
 
-    L: np.ndarray
+    ``c`` is LAPACK's in-place result: its lower triangle is the factor, its
+    strict upper triangle still holds ``A`` (zeroing it costs a pass over the
+    matrix, a third of the factorisation time at n = 4000; every solve reads the
+    lower triangle only). :attr:`L` gives the clean triangle, built on demand.
+    """
+
+    c: np.ndarray
     info: FactorizationInfo
 
     @property
     def n(self) -> int:
-        return self.L.shape[0]
+        return self.c.shape[0]
+
+    @cached_property
+    def L(self) -> np.ndarray:
+        """The lower-triangular factor ``L`` (``L L^T = A + jitter I``), upper triangle zero."""
+        return np.tril(self.c)
 
     def solve(self, b: np.ndarray) -> np.ndarray:
         """``(A + jitter I)^{-1} b`` for ``b`` of shape ``(n,)`` or ``(n, k)``."""
-        return scipy.linalg.cho_solve((self.L, True), b, check_finite=False)
+        return self.solve_upper(self.solve_lower(b))
 
     def solve_lower(self, b: np.ndarray) -> np.ndarray:
         """``L^{-1} b`` (half solve), e.g. for variances and quadratic forms."""
-        return scipy.linalg.solve_triangular(self.L, b, lower=True, check_finite=False)
+        return scipy.linalg.solve_triangular(self.c, b, lower=True, check_finite=False)
 
     def solve_upper(self, b: np.ndarray) -> np.ndarray:
         """``L^{-T} b``: with :meth:`solve_lower`, ``L^{-T} L^{-1} b = (A + jitter I)^{-1} b``."""
-        return scipy.linalg.solve_triangular(self.L, b, lower=True, trans="T", check_finite=False)
+        return scipy.linalg.solve_triangular(self.c, b, lower=True, trans="T", check_finite=False)
 
     def logdet(self) -> float:
         """``ln |A + jitter I| = 2 sum ln diag(L)``."""
-        return 2.0 * float(np.sum(np.log(np.diagonal(self.L))))
+        return 2.0 * float(np.sum(np.log(np.diagonal(self.c))))
 
 
-def guarded_cholesky(A: np.ndarray, *, context: str = "", start_jitter: float = 0.0) -> Factorization:
-    """Factorise symmetric ``A`` as ``L L^T``, adding escalating jitter if needed.
+def guarded_cholesky(A: np.ndarray, *, context: str = "", start_jitter: float = 0.0,
+                     shift: float = 0.0) -> Factorization:
+    """Factorise symmetric ``A + shift I`` as ``L L^T``, adding escalating jitter if needed.
 
     Parameters
     ----------
@@ -109,11 +122,15 @@ def guarded_cholesky(A: np.ndarray, *, context: str = "", start_jitter: float = 
         Smallest relative jitter to try first (0: the plain factorisation).
         A caller that evaluates many nearby matrices and knows they need
         jitter skips the failed attempts this way; what was used is recorded.
+    shift : float
+        Added to the diagonal first (``sn'^2`` for ``K + sn'^2 I``), saving the
+        caller a copy of ``A``; the jitter scale is the mean diagonal of ``A + shift I``.
 
     Returns
     -------
     Factorization
-        with ``.L`` and ``.info`` (jitter used, attempts).
+        with ``.c`` (LAPACK's in-place result), ``.L`` (the clean factor, on
+        demand) and ``.info`` (jitter used, attempts).
 
     Raises
     ------
@@ -129,24 +146,29 @@ def guarded_cholesky(A: np.ndarray, *, context: str = "", start_jitter: float = 
     where = context or f"n={n}"
     if not np.isfinite(A).all():
         raise ValueError(f"matrix to factorise has non-finite entries ({where})")
-    scale = float(np.mean(np.diagonal(A))) if n else 1.0
+    shift = float(shift)
+    if not (np.isfinite(shift) and shift >= 0.0):
+        raise ValueError(f"shift must be finite and >= 0, got {shift!r} ({where})")
+    scale = float(np.mean(np.diagonal(A))) + shift if n else 1.0
     if not scale > 0.0:
         raise CholeskyError(f"matrix diagonal mean is {scale:g} <= 0, not positive definite ({where})")
     steps = [rel for rel in (0.0,) + JITTER_STEPS if rel >= start_jitter] or [JITTER_STEPS[-1]]
     for attempt, rel in enumerate(steps, start=1):
-        if rel == 0.0:
-            M, overwrite = A, False
-        else:
-            M, overwrite = A.copy(order="K"), True
-            M[np.diag_indices(n)] += rel * scale
-        try:
-            L = scipy.linalg.cholesky(M, lower=True, overwrite_a=overwrite, check_finite=False)
-        except np.linalg.LinAlgError:
+        # a C-ordered copy; its transpose is the Fortran-ordered matrix LAPACK factors in place.
+        # Its upper triangle (read by 'U') is the lower triangle of A, as scipy's cholesky(lower=True)
+        M = np.array(A, order="C", copy=True)
+        if shift or rel:
+            M[np.diag_indices(n)] += shift + rel * scale
+        U, status = scipy.linalg.lapack.dpotrf(M.T, lower=0, clean=0, overwrite_a=1)
+        if status < 0:
+            raise ValueError(f"dpotrf: illegal argument {-status} ({where})")
+        if status > 0:
             continue
+        L = U.T  # lower triangle: the factor (C-ordered view when LAPACK worked in place)
         d = np.diagonal(L)
         if np.isfinite(d).all() and np.all(d > 0.0):
             info = FactorizationInfo(n=n, jitter=rel * scale, relative_jitter=rel, attempts=attempt)
-            return Factorization(L=L, info=info)
+            return Factorization(c=L, info=info)
     raise CholeskyError(
         f"Cholesky failed even with relative jitter {JITTER_STEPS[-1]:g} "
         f"({where}; mean diagonal {scale:g})"

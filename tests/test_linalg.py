@@ -93,3 +93,21 @@ def test_shifted_tridiagonal_rejects_bad_input_and_indefinite_shifts():
         linalg.ShiftedTridiagonal(np.array([[1.0, np.nan], [np.nan, 1.0]]))
     with pytest.raises(ValueError, match="square"):
         linalg.ShiftedTridiagonal(np.ones((2, 3)))
+
+
+def test_shift_argument_equals_adding_it_to_the_diagonal():
+    A = kernels.make("ks", ls=0.4).gram(sphere.fibonacci_sphere(120))
+    f = linalg.guarded_cholesky(A, shift=0.01)
+    g = linalg.guarded_cholesky(A + 0.01 * np.eye(120))
+    np.testing.assert_array_equal(f.L, g.L)
+    assert np.array_equal(A, kernels.make("ks", ls=0.4).gram(sphere.fibonacci_sphere(120)))  # A untouched
+    with pytest.raises(ValueError, match="shift"):
+        linalg.guarded_cholesky(A, shift=-1.0)
+
+
+def test_the_raw_factor_keeps_a_above_the_diagonal_and_l_is_clean():
+    A = kernels.make("kp1", ls=0.8).gram(sphere.fibonacci_sphere(50)) + 0.1 * np.eye(50)
+    f = linalg.guarded_cholesky(A)
+    assert np.array_equal(np.triu(f.c, 1), np.triu(A, 1))  # LAPACK left A there: no cleaning pass
+    assert np.array_equal(np.triu(f.L, 1), np.zeros((50, 50)))
+    np.testing.assert_allclose(f.L @ f.L.T, A, atol=1e-13)
