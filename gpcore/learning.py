@@ -371,7 +371,7 @@ def support_profile(evaluator: SharedEvaluator, supports, noise_ratios, criteria
 
 
 def grid_around(records, bounds, num: int, margin: float = 2.0):
-    """Log-spaced axes ``(values, noise_ratios)`` of ``num`` points for a contour plot (Figure 4).
+    """Axes ``(values, noise_ratios)`` for a contour plot (Figure 4): ``num`` log-spaced points plus the optima.
 
     Each axis spans the optima of ``records`` (learning records of one
     dataset, e.g. its MLE and RMSE optima) widened by ``margin`` in ``ln`` on
@@ -388,5 +388,9 @@ def grid_around(records, bounds, num: int, margin: float = 2.0):
         lo, hi = np.log(bounds[axis])
         width = min(hi - lo, x.max() - x.min() + 2 * margin)
         a = min(max(lo, x.min() - margin), hi - width)  # clipped at one bound: widen towards the other
-        axes.append(np.exp(np.linspace(a, a + width, int(num))))
+        t = np.linspace(a, a + width, int(num))
+        # the optima themselves are grid lines: a narrow ridge through one (kp0 on arch at N = 4000:
+        # +3.5 nats within +-2 % of ls) would fall between log-spaced lines and vanish from the contours
+        t = np.unique(np.concatenate([t, np.clip(x, a, a + width)]))
+        axes.append(np.exp(t))
     return axes[0], axes[1]

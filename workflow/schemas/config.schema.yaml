@@ -132,8 +132,8 @@ properties:
           `grid` points per axis (bounds included), then compass polls with the step halved
           `levels` times; final step = ln(high/low) / ((grid - 1) 2^levels) per axis.
           A dense coarse grid is cheap (each of its hyperparameter values is one tridiagonal
-          form serving all its noise ratios) and keeps the searches out of the local optima
-          of the rough kp0/kp1 surfaces. MLE searches need the fine final step (ln(200)/32 = 0.083
+          form serving all its noise ratios) and samples the rough kp0/kp1 surfaces more
+          finely before the local refinement starts. MLE searches need the fine final step (ln(200)/32 = 0.083
           for ls, with the quadratic polish on top): the likelihood's curvature grows with N, and
           at N = 4000 one step of 0.17 costs up to 1 nat.
         properties:
