@@ -154,17 +154,19 @@ def guarded_cholesky(A: np.ndarray, *, context: str = "", start_jitter: float = 
         raise CholeskyError(f"matrix diagonal mean is {scale:g} <= 0, not positive definite ({where})")
     steps = [rel for rel in (0.0,) + JITTER_STEPS if rel >= start_jitter] or [JITTER_STEPS[-1]]
     for attempt, rel in enumerate(steps, start=1):
-        # a C-ordered copy; its transpose is the Fortran-ordered matrix LAPACK factors in place.
-        # Its upper triangle (read by 'U') is the lower triangle of A, as scipy's cholesky(lower=True)
-        M = np.array(A, order="C", copy=True)
+        # one copy in A's own memory order (no transposing copy), factored in place by LAPACK,
+        # which reads the lower triangle of A either way (as scipy's cholesky(lower=True)):
+        # a Fortran-ordered copy directly ('L'), a C-ordered one as its transpose ('U')
+        fortran = A.flags.f_contiguous and not A.flags.c_contiguous
+        M = np.array(A, order="F" if fortran else "C", copy=True)
         if shift or rel:
             M[np.diag_indices(n)] += shift + rel * scale
-        U, status = scipy.linalg.lapack.dpotrf(M.T, lower=0, clean=0, overwrite_a=1)
+        R, status = scipy.linalg.lapack.dpotrf(M if fortran else M.T, lower=int(fortran), clean=0, overwrite_a=1)
         if status < 0:
             raise ValueError(f"dpotrf: illegal argument {-status} ({where})")
         if status > 0:
             continue
-        L = U.T  # lower triangle: the factor (C-ordered view when LAPACK worked in place)
+        L = R if fortran else R.T  # lower triangle: the factor
         d = np.diagonal(L)
         if np.isfinite(d).all() and np.all(d > 0.0):
             info = FactorizationInfo(n=n, jitter=rel * scale, relative_jitter=rel, attempts=attempt)

@@ -111,3 +111,13 @@ def test_the_raw_factor_keeps_a_above_the_diagonal_and_l_is_clean():
     assert np.array_equal(np.triu(f.c, 1), np.triu(A, 1))  # LAPACK left A there: no cleaning pass
     assert np.array_equal(np.triu(f.L, 1), np.zeros((50, 50)))
     np.testing.assert_allclose(f.L @ f.L.T, A, atol=1e-13)
+
+
+def test_c_and_fortran_ordered_input_give_the_same_factor():
+    A = kernels.make("kgd", sg=1.4).gram(sphere.fibonacci_sphere(90)) + 0.05 * np.eye(90)
+    c, f = linalg.guarded_cholesky(np.ascontiguousarray(A)), linalg.guarded_cholesky(np.asfortranarray(A))
+    # LAPACK's 'U' (C order) and 'L' (Fortran order) paths sum in different orders: last-bit differences
+    np.testing.assert_allclose(c.L, f.L, rtol=0, atol=1e-14)
+    # only the lower triangle is read, in either order: bit for bit the same factor
+    np.testing.assert_array_equal(linalg.guarded_cholesky(np.asfortranarray(np.tril(A))).L, f.L)
+    np.testing.assert_array_equal(linalg.guarded_cholesky(np.ascontiguousarray(np.tril(A))).L, c.L)
