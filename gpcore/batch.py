@@ -12,7 +12,7 @@ rotations, and one guarded Cholesky serves every dataset.
   there) and the pixel solid angles.
 * :class:`SharedEvaluator` gives, at a batch of points, every dataset's
   profiled log likelihood (eq 25, :func:`gpcore.likelihood.
-  profiled_log_likelihood_from_factor`) and, where asked, the plain and the
+  profiled_log_likelihood_from_whitened`) and, where asked, the plain and the
   solid-angle-weighted RMSE of the reconstruction (eq 13). The chordal
   distance matrix is computed once; ``K(v)`` once per ``v`` of a batch.
 
@@ -34,7 +34,7 @@ import numpy as np
 
 from . import kernels as _kernels
 from .equirect import EquirectLookup, pixel_directions, pixel_solid_angles
-from .likelihood import profiled_log_likelihood_from_factor
+from .likelihood import profiled_log_likelihood_from_whitened
 from .linalg import CholeskyError, ShiftedTridiagonal, guarded_cholesky
 from .metrics import rmse as _rmse
 from .regression import check_mean, whitened_residuals
@@ -210,8 +210,9 @@ class SharedEvaluator:
         self.shift_factors = 0  # noise ratios factored from a tridiagonal form
         self.tridiagonal_fallbacks = 0  # ... that needed the guarded Cholesky instead
         self.rmse_passes = 0
-        #: wall seconds spent per step: kernel matrices, Cholesky, eq 25 + alpha solves, RMSE passes
-        self.seconds = {"kernel": 0.0, "cholesky": 0.0, "solves": 0.0, "rmse": 0.0}
+        #: wall seconds per step: kernel matrices, factorisations (Cholesky and tridiagonal),
+        #: eq 25 + alpha solves, RMSE passes
+        self.seconds = {"kernel": 0.0, "factor": 0.0, "solves": 0.0, "rmse": 0.0}
         self._groups = []
         if data.has_rmse:
             R = data.rotations
@@ -263,7 +264,7 @@ class SharedEvaluator:
                 t0 = time.perf_counter()
                 tri = ShiftedTridiagonal(K, context=f"kernel {kern!r}, n={n}")
                 self.tridiagonal_forms += 1
-                self.seconds["cholesky"] += time.perf_counter() - t0
+                self.seconds["factor"] += time.perf_counter() - t0
             for i in idx:
                 t0 = time.perf_counter()
                 sn = points[i][1]
@@ -275,13 +276,12 @@ class SharedEvaluator:
                         out[i].rmse = out[i].rmse_sa = np.full(T.shape[1], np.inf)
                     continue
                 t1 = time.perf_counter()
-                self.seconds["cholesky"] += t1 - t0
-                ll = np.atleast_1d(profiled_log_likelihood_from_factor(fact, T, self.mean))
+                self.seconds["factor"] += t1 - t0
+                w = whitened_residuals(fact, T, self.mean)  # one half solve for eq 25 and alpha
+                ll = np.atleast_1d(profiled_log_likelihood_from_whitened(w, fact.logdet())[0])
                 out[i] = PointValues(v, sn, ll, relative_jitter=fact.info.relative_jitter)
                 if rmse_here:
-                    w = whitened_residuals(fact, T, self.mean)
-                    alpha = fact.solve_upper(w.z)
-                    alphas[i] = (alpha * w.scale, w.mean_value)
+                    alphas[i] = (fact.solve_upper(w.z) * w.scale, w.mean_value)
                 self.seconds["solves"] += time.perf_counter() - t1
                 out[i].seconds = time.perf_counter() - t0 + t_k
             if alphas:

@@ -50,6 +50,7 @@ __all__ = [
     "profiled_log_likelihood",
     "log_likelihood_from_factor",
     "profiled_log_likelihood_from_factor",
+    "profiled_log_likelihood_from_whitened",
     "CONSTANT_RTOL",
 ]
 
@@ -99,9 +100,20 @@ def profiled_log_likelihood_from_factor(fact: Factorization, t, mean="gls", retu
     ``"sample"`` or a float). One triangular solve on ``[1, t]`` serves every
     column. With ``return_sigma_f2`` also returns ``q / n`` (eq 24).
     """
-    n = fact.n
-    t2, one = check_targets(t, n)
-    w = whitened_residuals(fact, t2, check_mean(mean))
+    t2, one = check_targets(t, fact.n)
+    ll, s2 = profiled_log_likelihood_from_whitened(whitened_residuals(fact, t2, check_mean(mean)), fact.logdet())
+    if return_sigma_f2:
+        return _shape_out(ll, one), _shape_out(s2, one)
+    return _shape_out(ll, one)
+
+
+def profiled_log_likelihood_from_whitened(w, logdet: float):
+    """Eq 25 and ``sigma_f^2 = q / n`` (eq 24) per column from whitened residuals and ``ln|Q'|``.
+
+    For callers that need the whitened residuals anyway (the predictor's
+    ``alpha``): no second triangular solve.
+    """
+    n = w.z.shape[0]
     flat = np.flatnonzero(w.centred_max <= CONSTANT_RTOL)
     if flat.size:
         raise ValueError(
@@ -110,10 +122,8 @@ def profiled_log_likelihood_from_factor(fact: Factorization, t, mean="gls", retu
         )
     # ln(q / n) with q = scale^2 |z|^2, in logs so that no square overflows
     ln_q_over_n = np.log(w.quad_scaled) + 2.0 * np.log(w.scale) - np.log(n)
-    ll = -0.5 * n - 0.5 * n * ln_q_over_n - 0.5 * fact.logdet() - 0.5 * n * _LN_2PI
-    if return_sigma_f2:
-        return _shape_out(ll, one), _shape_out(np.exp(ln_q_over_n), one)
-    return _shape_out(ll, one)
+    ll = -0.5 * n - 0.5 * n * ln_q_over_n - 0.5 * logdet - 0.5 * n * _LN_2PI
+    return ll, np.exp(ln_q_over_n)
 
 
 def log_likelihood(kernel, noise_ratio, sigma_f2, X, t, mean=0.0):
