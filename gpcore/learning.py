@@ -7,9 +7,10 @@ polls whose union is de-duplicated and evaluated once per round, everything
 memoised. One evaluation is one guarded Cholesky of ``K(v) + sn'^2 I`` that
 gives the objectives of *all* datasets of the ``(kernel, N)`` and both criteria
 (:class:`gpcore.batch.SharedEvaluator`). Bounds: ``kernel.bounds`` for ``v``,
-``learning.noise_ratio_bounds`` for ``sn'``. MLE searches end with one step to
-the vertex of a parabola through their final stencil (the likelihood is sharply
-peaked, its curvature grows with N); RMSE searches may stop one level coarser
+``learning.noise_ratio_bounds`` for ``sn'``. MLE searches end with a polish
+(:mod:`gpcore.search`): a completion stencil, then the best of the minima of a
+quadratic and of an axis-polynomial model of it (the likelihood is sharply
+peaked, its curvature grows with N, and it is skewed along ``ln v``); RMSE searches may stop one level coarser
 (``levels`` per criterion): the RMSE is flat near its optimum (at N = 4000,
 kp1: median RMSE loss 5e-5, worst 1.6 %, for a third less time).
 
@@ -117,8 +118,8 @@ def learn(evaluator: SharedEvaluator, criteria=CRITERIA, *, bounds=None, noise_r
     (an int, or one per criterion): the final lattice step is
     ``ln(high / low) / ((grid - 1) 2^levels)`` per axis. ``ftol`` relative improvement to move; ``flat_rtol`` relative
     stencil spread under which an axis counts as flat (and a search stops).
-    ``polish``: criteria whose searches end with one off-lattice step to the
-    vertex of a parabola through their final stencil (default MLE only: the
+    ``polish``: criteria whose searches end with off-lattice steps to the
+    minima of local models of their final stencil (default MLE only: the
     likelihood is sharply peaked -- its curvature grows with N -- so lattice
     quantisation costs it most, while an RMSE polish point would cost a
     cross-kernel pass each for flat objectives).

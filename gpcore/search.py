@@ -171,10 +171,14 @@ def lattice_search(evaluate, lattice: Lattice, groups, columns, *, ftol=1e-10, m
         searches of that group stop once their step would drop below it, i.e.
         they use a coarser final lattice.
     polish : collection of groups
-        Searches of these groups end with one off-lattice step to the vertex of
-        a separable parabola through their final stencil (``polished`` when it
-        improved); their result ``index`` is then a tuple of floats, while the
-        bound flags and the stencil refer to the last lattice centre.
+        Searches of these groups, once converged, poll a completion stencil
+        (both corners on the diagonal through the separable vertex, a point two
+        steps out per axis unless one is known) -- a better point there means
+        the compass stopped across a tilted valley, and the search resumes from
+        it -- then end with off-lattice steps to the minima of two local models
+        (:func:`_polish`; ``polished`` when one improved). Their result
+        ``index`` is then a tuple of floats, while the bound flags and the
+        stencil refer to the last lattice centre.
     progress : callable, optional
         ``progress(round, active_searches, new_points)`` after each round.
     start : sequence of index tuples, optional
@@ -250,27 +254,41 @@ def lattice_search(evaluate, lattice: Lattice, groups, columns, *, ftol=1e-10, m
         results[s].converged = not active[s]
 
     def neighbours(p, step):
+        return [q for k in range(lattice.ndim) for q in (_shifted(p, k, -step), _shifted(p, k, step))
+                if lattice.inside(q)]
+
+    def completion(p, step, s):
+        """The polish stencil beyond the compass poll: both corners on the diagonal through the
+        separable vertex, and per axis a point two steps out (descent side) unless one is known."""
         out = []
+        slope = np.zeros(lattice.ndim)
         for k in range(lattice.ndim):
-            for sign in (-1, 1):
-                q = list(p)
-                q[k] += sign * step
-                q = tuple(q)
+            lo, hi = _shifted(p, k, -step), _shifted(p, k, step)
+            if lattice.inside(lo) and lattice.inside(hi):
+                slope[k] = f(s, hi) - f(s, lo)
+            two = [q for q in (_shifted(p, k, -2 * step), _shifted(p, k, 2 * step)) if lattice.inside(q)]
+            if two and not any((q, groups[s]) in memo for q in two):
+                out.append(two[0] if len(two) == 1 or slope[k] < 0 else two[1])
+        if lattice.ndim == 2:
+            sign = np.where(slope > 0, -1, 1)
+            for q in (tuple(int(c + si * step) for c, si in zip(p, sign)),
+                      tuple(int(c - si * step) for c, si in zip(p, sign))):
                 if lattice.inside(q):
                     out.append(q)
         return out
 
     rounds = 0
     last_stencil = [[] for _ in range(S)]
+    completing = [False] * S  # polish searches poll their completion stencil once before stopping
     while any(active) and rounds < max_rounds:
         rounds += 1
         requests, askers, polls = {}, {}, {}
         for s in range(S):
             if not active[s]:
                 continue
-            if jump:
+            if jump and not completing[s]:
                 centres[s] = _best_on_lattice(memo, groups[s], columns[s], centres[s], steps[s], ftols[s])
-            polls[s] = neighbours(centres[s], steps[s])
+            polls[s] = completion(centres[s], final_step[s], s) if completing[s] else neighbours(centres[s], steps[s])
             for q in polls[s]:
                 requests.setdefault(q, set()).add(groups[s])
                 if (q, groups[s]) not in memo:
@@ -287,16 +305,25 @@ def lattice_search(evaluate, lattice: Lattice, groups, columns, *, ftol=1e-10, m
                 vals = np.array([f(s, q) for q in poll])
                 best = int(np.argmin(vals))
             if poll and vals[best] < fc - ftols[s] * abs(fc):
+                # a better point: move there (a completion stencil found the compass stopped across a
+                # tilted valley: resume polling at the final step)
                 centres[s] = poll[best]
+                if completing[s]:
+                    completing[s], steps[s] = False, final_step[s]
+                    results[s].converged = False
+                continue
+            if completing[s]:
+                active[s], completing[s] = False, False
                 continue
             last_stencil[s] = poll
             final_step[s] = steps[s]
             steps[s] //= 2
             flat = bool(poll) and flat_rtol > 0 and np.max(np.abs(vals - fc)) <= flat_rtol * abs(fc)
             if steps[s] < min_steps[s] or flat:
-                active[s] = False
                 results[s].converged = True
                 results[s].stopped_flat = flat
+                completing[s] = groups[s] in polish and not flat
+                active[s] = completing[s]
 
     size = lattice.size
     lattice_centres = list(centres)
@@ -315,65 +342,66 @@ def lattice_search(evaluate, lattice: Lattice, groups, columns, *, ftol=1e-10, m
 
 
 def _polish(run, f, lattice, groups, polish, centres, results, ftols, final_step):
-    """One off-lattice step to the vertex of a quadratic model through the final stencil.
+    """Off-lattice steps to the minima of two local models of the final stencil; the best point wins.
 
-    In units of the search's last step ``h``, per axis ``k`` with both
-    neighbours ``c +- h e_k`` evaluated: slope ``b_k = (f_+ - f_-) / 2`` and
-    curvature ``A_kk = f_- - 2 f_c + f_+``. In 2-D the cross term ``A_12``
-    comes from one more lattice point, the corner ``c + h (s_1, s_2)`` towards
-    the separable vertex (memoised or evaluated, shared like any poll); when
-    ``A`` is positive definite the step is the Newton step ``-A^{-1} b``
-    (clipped to the stencil, ``|x_k| <= 1``), which follows tilted valleys
-    (the likelihood's ``(l_s, sn')`` basins are); otherwise each axis with
-    ``A_kk > 0`` takes its own vertex ``-b_k / A_kk`` clipped to ``1/2``. The
-    point is evaluated when the model predicts more than ``ftols[s] |f(c)|``
-    of improvement, and becomes the result if it is better.
+    Coordinates ``x`` in units of the search's last step ``h`` around its
+    centre ``c`` (its compass and completion stencils are evaluated). Both
+    models are a sum of one polynomial per axis plus, in 2-D, a cross term
+    ``A_12 x_1 x_2``:
+
+    * quadratic: the parabola through ``c - h e_k, c, c + h e_k`` per axis;
+    * axis polynomial: the polynomial through every known ``c + j h e_k``,
+      ``j = -2 .. 2`` (degree up to 4). The likelihood is skewed along
+      ``ln l_s`` (ks, N = 2000, arch: ``-9.30`` and ``-6.17`` nats at
+      ``-h`` and ``+h`` from the optimum), so the parabola's vertex lands up to
+      0.1 h off -- 0.1 nats at that curvature -- and the higher degree removes
+      most of it. Where it does not (a profile a quartic fits badly), the
+      quadratic candidate still stands.
+
+    ``A_12 = (f_q - m_axes(q)) s_1 s_2`` from the corner ``q = c + h (s_1, s_2)``
+    towards the separable vertex for the quadratic model, the mean of that over
+    every known corner for the axis polynomial (two opposite corners cancel
+    the mixed cubic terms). Each
+    model's minimum in the box ``|x_k| <= 1`` (Newton iterations on the model;
+    if the model is not convex at ``c``, each convex axis takes its own vertex
+    clipped to 1/2) is evaluated when the model predicts more than ``ftols[s]
+    |f(c)|`` of improvement; the best of the centre and the candidates is the
+    result (``polished`` when a candidate won).
     """
-    models = {}
-    corners, corner_askers = {}, {}
+    def known(s, q):
+        try:
+            return f(s, q)
+        except KeyError:
+            return np.nan
+
+    requests, askers = {}, {}
     for s, r in enumerate(results):
         if groups[s] not in polish or not r.converged or r.stopped_flat:
             continue
         c, h = centres[s], final_step[s]
         fc = f(s, c)
-        b, curv = np.zeros(lattice.ndim), np.full(lattice.ndim, np.nan)
+        offsets, values = [], []
         for k in range(lattice.ndim):
-            lo, hi = list(c), list(c)
-            lo[k] -= h
-            hi[k] += h
-            if not (lattice.inside(lo) and lattice.inside(hi)):
-                continue
-            try:
-                fm, fp = f(s, tuple(lo)), f(s, tuple(hi))
-            except KeyError:
-                continue
-            b[k], curv[k] = 0.5 * (fp - fm), fm - 2.0 * fc + fp
-        models[s] = (c, h, fc, b, curv)
-        if lattice.ndim == 2 and np.all(np.isfinite(curv) & (curv > 0)):
-            sign = np.where(b > 0, -1, 1)  # towards the separable vertex
-            q = tuple(int(ci + si * h) for ci, si in zip(c, sign))
-            if lattice.inside(q):
-                corners.setdefault(q, set()).add(groups[s])
-                corner_askers.setdefault(q, []).append(s)
-    run({q: g for q, g in corners.items()}, corner_askers)
-    requests, askers = {}, {}
-    for s, (c, h, fc, b, curv) in models.items():
-        x = None
-        if lattice.ndim == 2 and np.all(np.isfinite(curv) & (curv > 0)):
-            sign = np.where(b > 0, -1, 1)
-            q = tuple(int(ci + si * h) for ci, si in zip(c, sign))
-            results[s].polls += 1
-            fq = f(s, q) if lattice.inside(q) else np.nan
-            a12 = (fq - fc - b @ sign - 0.5 * curv.sum()) * sign[0] * sign[1]
-            A = np.array([[curv[0], a12], [a12, curv[1]]])
-            if np.isfinite(a12) and np.linalg.det(A) > 0:
-                x = np.clip(-np.linalg.solve(A, b), -1.0, 1.0)
-                gain = -(b @ x + 0.5 * x @ A @ x)
-        if x is None:
-            ok = np.isfinite(curv) & (curv > 0)
-            x = np.where(ok, np.clip(-b / np.where(ok, curv, 1.0), -0.5, 0.5), 0.0)
-            gain = float(np.sum(np.where(ok, -(b * x + 0.5 * curv * x**2), 0.0)))
-        if gain > ftols[s] * abs(fc):
+            j = [j for j in (-2, -1, 0, 1, 2) if lattice.inside(_shifted(c, k, j * h))]
+            y = [known(s, _shifted(c, k, i * h)) for i in j]
+            keep = [(i, v) for i, v in zip(j, y) if np.isfinite(v)]
+            offsets.append([i for i, _ in keep])
+            values.append([v for _, v in keep])
+        candidates = []
+        for degree in (2, 4):
+            polys = []
+            for off, val in zip(offsets, values):
+                use = [(i, v) for i, v in zip(off, val) if degree == 4 or abs(i) <= 1]
+                if not {-1, 0, 1} <= {i for i, _ in use}:
+                    polys.append(None)
+                    continue
+                x, y = zip(*use)
+                polys.append(np.polynomial.Polynomial.fit(x, y, len(x) - 1, domain=[-1, 1], window=[-1, 1]))
+            a12 = _cross_term(lattice, polys, fc, lambda q: known(s, q), c, h, all_corners=degree == 4)
+            x, gain = _model_minimum(polys, a12)
+            if gain > ftols[s] * abs(fc) and not any(np.allclose(x, y, rtol=0, atol=1e-9) for y in candidates):
+                candidates.append(x)
+        for x in candidates:
             q = tuple(float(ci + xi * h) for ci, xi in zip(c, x))
             requests.setdefault(q, set()).add(groups[s])
             askers.setdefault(q, []).append(s)
@@ -384,6 +412,68 @@ def _polish(run, f, lattice, groups, polish, centres, results, ftols, final_step
             if f(s, q) < f(s, centres[s]):
                 centres[s] = q
                 results[s].polished = True
+
+
+def _cross_term(lattice, polys, fc, value, c, h, all_corners):
+    """``A_12`` of a 2-D model from known corners ``c + h (s_1, s_2)`` (NaN if none, or not 2-D).
+
+    ``all_corners``: the mean over every known corner; else the corner towards
+    the separable vertex only (``s_k = -sign p_k'(0)``).
+    """
+    if lattice.ndim != 2 or any(p is None for p in polys):
+        return np.nan
+    toward = tuple(-1 if p.deriv(1)(0.0) > 0 else 1 for p in polys)
+    est = []
+    for s1, s2 in ((1, 1), (1, -1), (-1, 1), (-1, -1)) if all_corners else (toward,):
+        q = (int(c[0] + s1 * h), int(c[1] + s2 * h))
+        fq = value(q) if lattice.inside(q) else np.nan
+        if np.isfinite(fq):
+            est.append((fq - fc - (polys[0](s1) - fc) - (polys[1](s2) - fc)) * s1 * s2)
+    return float(np.mean(est)) if est else np.nan
+
+
+def _model_minimum(polys, a12, iterations=20):
+    """Minimiser in ``|x_k| <= 1`` of ``sum_k p_k(x_k) + a12 x_1 x_2`` and the predicted gain over ``x = 0``.
+
+    Axes without a model (``None``) stay at 0. Newton iterations while the
+    model's Hessian is positive definite; if it is not at ``x = 0``, the
+    separable fallback: each axis with ``p_k'' (0) > 0`` moves to its own
+    vertex, clipped to 1/2.
+    """
+    d = len(polys)
+    ok = np.array([p is not None for p in polys])
+    d1 = [p.deriv(1) if p is not None else None for p in polys]
+    d2 = [p.deriv(2) if p is not None else None for p in polys]
+
+    def model(x):
+        val = sum(p(xi) for p, xi in zip(polys, x) if p is not None)
+        return val + (a12 * x[0] * x[1] if np.isfinite(a12) else 0.0)
+
+    x = np.zeros(d)
+    joint = d == 2 and ok.all() and np.isfinite(a12)
+    for it in range(iterations if joint else 0):
+        H = np.array([[d2[0](x[0]), a12], [a12, d2[1](x[1])]])
+        g = np.array([d1[0](x[0]) + a12 * x[1], d1[1](x[1]) + a12 * x[0]])
+        if not (np.all(np.isfinite(H)) and np.all(np.isfinite(g))) or np.linalg.eigvalsh(H)[0] <= 0:
+            if it == 0:
+                joint = False
+            break
+        step = np.clip(x - np.linalg.solve(H, g), -1.0, 1.0) - x
+        x = x + step
+        if np.max(np.abs(step)) < 1e-10:
+            break
+    if not joint:
+        for k in range(d):
+            if ok[k] and d2[k](0.0) > 0:
+                x[k] = float(np.clip(-d1[k](0.0) / d2[k](0.0), -0.5, 0.5))
+        a12 = np.nan  # the separable model: no cross term
+    return x, float(model(np.zeros(d)) - model(x))
+
+
+def _shifted(p, axis, step):
+    q = list(p)
+    q[axis] += step
+    return tuple(q)
 
 
 def _best_on_lattice(memo, group, column, centre, step, ftol):

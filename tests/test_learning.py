@@ -462,3 +462,55 @@ def test_figure4_axes_hold_both_optima_inside_the_bounds():
         for r in recs:
             assert np.min(np.abs(np.log(axis) - np.log(r[key]))) < 1e-12  # each optimum is a grid line
         assert 21 <= len(axis) <= 23
+
+
+def _function_search(fun, lat, **kw):
+    def evaluate(requests):
+        return {(p, g): np.array([fun(lat.coords(p))]) for p, groups in requests.items() for g in groups}
+
+    return lattice_search(evaluate, lat, ["a"], [0], polish={"a"}, **kw).results[0]
+
+
+def test_polish_axis_polynomial_beats_the_parabola_on_a_skewed_profile():
+    """A skewed profile (like eq 25 along ln l_s): the quartic through +-2 steps lands far closer than the parabola."""
+    lat = Lattice((0.0, 0.0), (1.0, 1.0), (5, 5), 2)  # finest step 1/16
+    m = np.array([0.4125, 0.62])
+
+    def fun(x):
+        u = 10.0 * (x[0] - m[0])  # skew per step about that of eq 25 along ln l_s (ks, N = 2000)
+        return float(np.exp(u) - 1.0 - u + 50.0 * (x[1] - m[1]) ** 2)
+
+    res = _function_search(fun, lat)
+    err = abs(lat.coords(res.index)[0] - m[0])
+    # the parabola's vertex through c, c +- h alone (what the quadratic candidate would give)
+    c = np.round((m - 0.0) / lat.unit).astype(int)
+    f0, fm, fp = (fun(lat.coords(c + np.array([j, 0]))) for j in (0, -1, 1))
+    parabola = lat.coords(c)[0] + 0.5 * (fm - fp) / (fm - 2 * f0 + fp) * lat.unit[0]
+    assert res.polished and err < 0.25 * abs(parabola - m[0]), (err, abs(parabola - m[0]))
+    assert fun(lat.coords(res.index)) < fun(np.array([parabola, m[1]]))
+
+
+def test_completion_stencil_moves_a_search_stopped_across_a_tilted_valley():
+    """A narrow diagonal valley: every axis neighbour of a lattice point is worse but a corner is better.
+
+    The compass poll alone stops there; the completion stencil (corners, points two steps out)
+    finds the better corner and the search resumes from it.
+    """
+    lat = Lattice((0.0, 0.0), (1.0, 1.0), (3, 3), 1)  # finest step 1/4: coarse on purpose
+    A = np.array([[1.0, 0.98], [0.98, 1.0]]) * 100
+    m = np.array([0.3, 0.7])
+
+    def fun(x):
+        e = x - m
+        return float(e @ A @ e)
+
+    def better_corner(c):
+        return min(fun(lat.coords(np.add(c, (s1, s2)))) for s1 in (-1, 1) for s2 in (-1, 1)
+                   if lat.inside(np.add(c, (s1, s2)))) < fun(lat.coords(c))
+
+    plain = lattice_search(lambda r: {(p, g): np.array([fun(lat.coords(p))]) for p, gs in r.items() for g in gs},
+                           lat, ["a"], [0]).results[0]
+    assert better_corner(plain.stencil[0])  # the compass alone stops across the valley
+    res = _function_search(fun, lat)
+    assert res.converged and not better_corner(res.stencil[0])
+    assert res.value < plain.value

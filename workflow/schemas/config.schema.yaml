@@ -134,7 +134,7 @@ properties:
           A dense coarse grid is cheap (each of its hyperparameter values is one tridiagonal
           form serving all its noise ratios) and samples the rough kp0/kp1 surfaces more
           finely before the local refinement starts. MLE searches need the fine final step (ln(200)/32 = 0.083
-          for ls, with the quadratic polish on top): the likelihood's curvature grows with N, and
+          for ls, with the model polish of gpcore.search on top): the likelihood's curvature grows with N, and
           at N = 4000 one step of 0.17 costs up to 1 nat.
         properties:
           grid: {type: integer, minimum: 2, default: 9, description: "Coarse grid points per axis."}
