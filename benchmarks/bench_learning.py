@@ -10,14 +10,17 @@ workflow; otherwise the scenes are generated here at 512 x 256 and sampled the s
   plus noise ``sigma_n^2 = sn'^2 sigma_f^2``, chordal distance = Euclidean distance of the
   unit vectors), ``n_restarts_optimizer=0``, fitted to ``t - mean(t)`` (our ``mean="sample"``),
   started from the point our search starts refining from (its best coarse-grid point, with
-  ``sigma_f^2`` of eq 24 there), on ``--sk-datasets`` datasets per N.
+  ``sigma_f^2`` of eq 24 there), on ``--sk-datasets`` datasets per N spread over the
+  scenes and rotations (default 8).
 
 Printed per N: seconds per dataset for both, the speed-up, and the profiled likelihood
 (eq 25, evaluated by gpcore at each method's optimum) reached: ours minus sklearn's (>= 0
 means ours is at least as good). Target: >= 10x faster at equal or better likelihood, where
 "equal" is within ``--equal-nats`` (default 0.05 nats: a likelihood ratio of 1.05, far below
-what separates hyperparameters; our lattice search with its quadratic polish stops within a
+what separates hyperparameters; our lattice search with its model polish stops within a
 few hundredths of a nat of the optimum, scikit-learn's L-BFGS-B at its own tolerance).
+A dataset our learner flags as on a bound is printed but left out of the verdict: the two
+boxes differ there (ours bounds the noise *ratio* sn', scikit-learn the noise variance).
 
     .venv/bin/python benchmarks/bench_learning.py --workdir /tmp/paper --n 1000 2000 4000
 """
@@ -81,7 +84,7 @@ def main():
     ap.add_argument("--workdir", default=None, help="workflow directory with results/samples (else generate)")
     ap.add_argument("--n", type=int, nargs="+", default=[1000, 2000, 4000])
     ap.add_argument("--rotations", type=int, default=5)
-    ap.add_argument("--sk-datasets", type=int, default=2, help="datasets per N fitted by scikit-learn")
+    ap.add_argument("--sk-datasets", type=int, default=8, help="datasets per N fitted by scikit-learn")
     ap.add_argument("--threads", type=int, default=1, help="BLAS threads for both")
     ap.add_argument("--grid", type=int, default=9, help="coarse grid points per axis (config.yaml learning.search.grid)")
     ap.add_argument("--levels", type=int, default=3, help="MLE step halvings (learning.search.levels)")
@@ -110,17 +113,21 @@ def main():
                 k = kernels.make("ks", ls=ls)
                 ll_sk = profiled_log_likelihood(k, sn, X, t, mean="sample")
                 times.append(dt)
-                gaps.append(rec["log_likelihood"] - ll_sk)
+                on_bound = any(rec["at_lower"].values()) or any(rec["at_upper"].values())
+                if not on_bound:
+                    gaps.append(rec["log_likelihood"] - ll_sk)
                 print(f"      dataset {data.labels[d]}: ours ls={rec['value']:.4g} sn'={rec['noise_ratio']:.4g} "
-                      f"lnp={rec['log_likelihood']:.3f}{' (flagged)' if rec['flagged'] else ''}; sklearn "
+                      f"lnp={rec['log_likelihood']:.3f}{' (on a bound: not in the verdict)' if on_bound else ''}; sklearn "
                       f"ls={ls:.4g} sn'={sn:.4g} lnp={ll_sk:.3f} in {dt:.1f} s (start ls={start[0]:.3g}, "
                       f"sn'={start[1]:.3g})", flush=True)
             sk = float(np.mean(times))
+            worst, median = (min(gaps), float(np.median(gaps))) if gaps else (np.nan, np.nan)
             print(f"{n:>5} {D:>3} {ours:>15.3f} {sk:>18.2f} {sk / ours:>9.1f} "
-                  f"{min(gaps):>16.3f} {np.median(gaps):>16.3f}", flush=True)
-            verdicts.append((n, sk / ours, min(gaps)))
+                  f"{worst:>16.3f} {median:>16.3f}   ({len(gaps)} of {len(picks)} datasets off the bounds)",
+                  flush=True)
+            verdicts.append((n, sk / ours, worst))
     for n, speed, gap in verdicts:
-        ok = speed >= 10 and gap >= -args.equal_nats
+        ok = speed >= 10 and bool(gap >= -args.equal_nats)  # NaN (no dataset off the bounds) is not met
         print(f"N = {n}: {speed:.1f}x faster, worst likelihood gap {gap:+.3f} nats -> target "
               f"{'met' if ok else 'NOT met'} (>= 10x, gap >= -{args.equal_nats:g} nats)")
 

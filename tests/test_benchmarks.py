@@ -1,0 +1,26 @@
+"""The benchmark scripts run end to end at toy size and print their verdict lines.
+
+Their figures are measured by hand on a quiet machine (README, "Benchmarks"); here only that they
+run, print one verdict per N, and that the verdict follows the printed figures.
+"""
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def test_bench_learning_runs_and_its_verdict_follows_its_figures():
+    res = subprocess.run(
+        [sys.executable, str(ROOT / "benchmarks/bench_learning.py"), "--n", "80", "--rotations", "1",
+         "--sk-datasets", "2", "--grid", "5", "--levels", "2"],
+        capture_output=True, text=True, timeout=600, cwd=ROOT)
+    assert res.returncode == 0, res.stderr[-3000:]
+    verdicts = [ln for ln in res.stdout.splitlines() if ln.startswith("N = ")]
+    assert len(verdicts) == 1, res.stdout
+    m = re.match(r"N = 80: ([\d.]+)x faster, worst likelihood gap ([-+\d.na]+) nats -> target (met|NOT met)",
+                 verdicts[0])
+    assert m, verdicts[0]
+    speed, gap, verdict = float(m[1]), float(m[2]), m[3]
+    assert verdict == ("met" if speed >= 10 and gap >= -0.05 else "NOT met")
