@@ -107,8 +107,7 @@ class LearningResult:
 
 def learn(evaluator: SharedEvaluator, criteria=CRITERIA, *, bounds=None, noise_ratio_bounds=(1e-3, 3.0),
           grid=5, levels=3, ftol=1e-6, flat_rtol=1e-8, white_noise_nats=3.0, max_rounds=200, jump=True,
-          polish=("mle",),
-          progress=None) -> LearningResult:
+          polish=("mle",), polish_atol=0.01, progress=None) -> LearningResult:
     """Learn ``(v, sn')`` per dataset by each criterion, sharing every factorisation.
 
     ``criteria``: ``"mle"`` maximises eq 25, ``"rmse"`` minimises the plain pixel
@@ -123,6 +122,10 @@ def learn(evaluator: SharedEvaluator, criteria=CRITERIA, *, bounds=None, noise_r
     likelihood is sharply peaked -- its curvature grows with N -- so lattice
     quantisation costs it most, while an RMSE polish point would cost a
     cross-kernel pass each for flat objectives).
+    ``polish_atol``: the second polish candidate is evaluated only where the
+    first missed its model's prediction by more than this (objective units:
+    nats for ``mle``, a likelihood ratio of 1.01; ks at N = 2000: 245
+    factorisations instead of 259 for the same worst likelihood).
     ``white_noise_nats``: an MLE optimum whose eq 25 exceeds that of the
     white-noise model ``Q' = I`` by less than this is flagged ``white_noise``
     (default 3: the likelihood-ratio test of 2 extra parameters at 95 %,
@@ -173,8 +176,8 @@ def learn(evaluator: SharedEvaluator, criteria=CRITERIA, *, bounds=None, noise_r
     columns = [d for _ in criteria for d in range(D)]
     t0 = time.perf_counter()
     outcome = lattice_search(evaluate, lattice, groups, columns, ftol=ftol, max_rounds=max_rounds,
-                             jump=jump, flat_rtol=flat_rtol, polish=polish, min_step=min_step,
-                             progress=progress)
+                             jump=jump, flat_rtol=flat_rtol, polish=polish, polish_atol=polish_atol,
+                             min_step=min_step, progress=progress)
     wall = time.perf_counter() - t0
     records = [
         _record(evaluator, lattice, points, outcome.memo, res, crit, d, flat_rtol, ll_white[d], white_noise_nats)
@@ -184,7 +187,7 @@ def learn(evaluator: SharedEvaluator, criteria=CRITERIA, *, bounds=None, noise_r
         "kernel": name, "n": evaluator.data.n, "param": param, "mean": evaluator.mean,
         "bounds": {param: [float(lo), float(hi)], "noise_ratio": [float(nlo), float(nhi)]},
         "grid": list(g), "levels": {c: int(lv[c]) for c in criteria}, "ftol": ftol, "flat_rtol": flat_rtol,
-        "polish": list(polish),
+        "polish": list(polish), "polish_atol": polish_atol,
         "final_step_ln": {c: (lattice.unit * min_step[c]).tolist() for c in criteria}, "criteria": list(criteria), "datasets": D,
         "unique_points": outcome.unique_points, "factorizations": evaluator.factorizations,
         "rmse_passes": evaluator.rmse_passes, "rounds": outcome.rounds, "seconds": wall,

@@ -140,7 +140,8 @@ class SearchOutcome:
 
 
 def lattice_search(evaluate, lattice: Lattice, groups, columns, *, ftol=1e-10, max_rounds=200,
-                   start=None, jump=True, flat_rtol=0.0, polish=(), min_step=None, progress=None) -> SearchOutcome:
+                   start=None, jump=True, flat_rtol=0.0, polish=(), polish_atol=0.0, min_step=None,
+                   progress=None) -> SearchOutcome:
     """Run ``len(groups)`` pattern searches sharing every evaluation; minimise.
 
     Parameters
@@ -179,6 +180,10 @@ def lattice_search(evaluate, lattice: Lattice, groups, columns, *, ftol=1e-10, m
         (:func:`_polish`; ``polished`` when one improved). Their result
         ``index`` is then a tuple of floats, while the bound flags and the
         stencil refer to the last lattice centre.
+    polish_atol : float
+        The second (quadratic) polish candidate is evaluated only where the
+        first (axis-polynomial) one came out more than this above its model's
+        prediction (objective units).
     progress : callable, optional
         ``progress(round, active_searches, new_points)`` after each round.
     start : sequence of index tuples, optional
@@ -328,7 +333,7 @@ def lattice_search(evaluate, lattice: Lattice, groups, columns, *, ftol=1e-10, m
     size = lattice.size
     lattice_centres = list(centres)
     if polish:
-        _polish(run, f, lattice, groups, polish, centres, results, ftols, final_step)
+        _polish(run, f, lattice, groups, polish, centres, results, ftols, final_step, polish_atol)
     for s in range(S):
         r, c = results[s], centres[s]
         r.index, r.value = c, f(s, c)
@@ -341,7 +346,7 @@ def lattice_search(evaluate, lattice: Lattice, groups, columns, *, ftol=1e-10, m
                          unique_points=len({p for p, _ in memo}), seconds=time.perf_counter() - t_start)
 
 
-def _polish(run, f, lattice, groups, polish, centres, results, ftols, final_step):
+def _polish(run, f, lattice, groups, polish, centres, results, ftols, final_step, atol):
     """Off-lattice steps to the minima of two local models of the final stencil; the best point wins.
 
     Coordinates ``x`` in units of the search's last step ``h`` around its
@@ -364,9 +369,11 @@ def _polish(run, f, lattice, groups, polish, centres, results, ftols, final_step
     the mixed cubic terms). Each
     model's minimum in the box ``|x_k| <= 1`` (Newton iterations on the model;
     if the model is not convex at ``c``, each convex axis takes its own vertex
-    clipped to 1/2) is evaluated when the model predicts more than ``ftols[s]
-    |f(c)|`` of improvement; the best of the centre and the candidates is the
-    result (``polished`` when a candidate won).
+    clipped to 1/2) is a candidate when the model predicts more than ``ftols[s]
+    |f(c)|`` of improvement. The axis-polynomial candidate is evaluated first;
+    the quadratic one only where the first came out more than ``atol`` above its
+    model's prediction (the model did not hold there). The best of the centre
+    and the candidates is the result (``polished`` when a candidate won).
     """
     def known(s, q):
         try:
@@ -374,7 +381,7 @@ def _polish(run, f, lattice, groups, polish, centres, results, ftols, final_step
         except KeyError:
             return np.nan
 
-    requests, askers = {}, {}
+    pending = {}
     for s, r in enumerate(results):
         if groups[s] not in polish or not r.converged or r.stopped_flat:
             continue
@@ -388,7 +395,7 @@ def _polish(run, f, lattice, groups, polish, centres, results, ftols, final_step
             offsets.append([i for i, _ in keep])
             values.append([v for _, v in keep])
         candidates = []
-        for degree in (2, 4):
+        for degree in (4, 2):
             polys = []
             for off, val in zip(offsets, values):
                 use = [(i, v) for i, v in zip(off, val) if degree == 4 or abs(i) <= 1]
@@ -399,19 +406,29 @@ def _polish(run, f, lattice, groups, polish, centres, results, ftols, final_step
                 polys.append(np.polynomial.Polynomial.fit(x, y, len(x) - 1, domain=[-1, 1], window=[-1, 1]))
             a12 = _cross_term(lattice, polys, fc, lambda q: known(s, q), c, h, all_corners=degree == 4)
             x, gain = _model_minimum(polys, a12)
-            if gain > ftols[s] * abs(fc) and not any(np.allclose(x, y, rtol=0, atol=1e-9) for y in candidates):
-                candidates.append(x)
-        for x in candidates:
-            q = tuple(float(ci + xi * h) for ci, xi in zip(c, x))
-            requests.setdefault(q, set()).add(groups[s])
-            askers.setdefault(q, []).append(s)
-    run(requests, askers)
-    for q, who in askers.items():
-        for s in who:
+            if gain > ftols[s] * abs(fc) and not any(np.allclose(x, y, rtol=0, atol=1e-9) for y, _ in candidates):
+                candidates.append((x, fc - gain))
+        if candidates:
+            pending[s] = (c, h, candidates)
+    # the axis-polynomial candidate first; the quadratic one only where the first missed its prediction
+    for attempt in (0, 1):
+        requests, askers, predicted = {}, {}, {}
+        for s, (c, h, candidates) in pending.items():
+            if attempt < len(candidates):
+                x, pred = candidates[attempt]
+                q = tuple(float(ci + xi * h) for ci, xi in zip(c, x))
+                requests.setdefault(q, set()).add(groups[s])
+                askers.setdefault(q, []).append(s)
+                predicted[s] = (q, pred)
+        run(requests, askers)
+        for s, (q, pred) in predicted.items():
             results[s].polls += 1
-            if f(s, q) < f(s, centres[s]):
+            fq = f(s, q)
+            if fq < f(s, centres[s]):
                 centres[s] = q
                 results[s].polished = True
+            if fq <= pred + atol:  # the model held: its minimum is the answer
+                del pending[s]
 
 
 def _cross_term(lattice, polys, fc, value, c, h, all_corners):

@@ -489,6 +489,16 @@ def test_polish_axis_polynomial_beats_the_parabola_on_a_skewed_profile():
     assert res.polished and err < 0.25 * abs(parabola - m[0]), (err, abs(parabola - m[0]))
     assert fun(lat.coords(res.index)) < fun(np.array([parabola, m[1]]))
 
+    def off_lattice_points(atol):
+        def evaluate(requests):
+            return {(p, g): np.array([fun(lat.coords(p))]) for p, groups in requests.items() for g in groups}
+
+        memo = lattice_search(evaluate, lat, ["a"], [0], polish={"a"}, polish_atol=atol).memo
+        return sum(1 for p, _ in memo if any(isinstance(i, float) for i in p))
+
+    # the quadratic candidate is evaluated only where the axis polynomial missed its prediction
+    assert off_lattice_points(np.inf) == 1 and off_lattice_points(-np.inf) == 2
+
 
 def test_completion_stencil_moves_a_search_stopped_across_a_tilted_valley():
     """A narrow diagonal valley: every axis neighbour of a lattice point is worse but a corner is better.
