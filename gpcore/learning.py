@@ -177,7 +177,7 @@ def learn(evaluator: SharedEvaluator, criteria=CRITERIA, *, bounds=None, noise_r
     t0 = time.perf_counter()
     outcome = lattice_search(evaluate, lattice, groups, columns, ftol=ftol, max_rounds=max_rounds,
                              jump=jump, flat_rtol=flat_rtol, polish=polish, polish_atol=polish_atol,
-                             min_step=min_step, progress=progress)
+                             min_step=min_step, model_start=True, progress=progress)
     wall = time.perf_counter() - t0
     records = [
         _record(evaluator, lattice, points, outcome.memo, res, crit, d, flat_rtol, ll_white[d], white_noise_nats)

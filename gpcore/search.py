@@ -141,7 +141,7 @@ class SearchOutcome:
 
 def lattice_search(evaluate, lattice: Lattice, groups, columns, *, ftol=1e-10, max_rounds=200,
                    start=None, jump=True, flat_rtol=0.0, polish=(), polish_atol=0.0, min_step=None,
-                   progress=None) -> SearchOutcome:
+                   model_start=False, progress=None) -> SearchOutcome:
     """Run ``len(groups)`` pattern searches sharing every evaluation; minimise.
 
     Parameters
@@ -173,8 +173,7 @@ def lattice_search(evaluate, lattice: Lattice, groups, columns, *, ftol=1e-10, m
         they use a coarser final lattice.
     polish : collection of groups
         Searches of these groups, once converged, poll a completion stencil
-        (both corners on the diagonal through the separable vertex, a point two
-        steps out per axis unless one is known) -- a better point there means
+        (both corners on the diagonal through the separable vertex) -- a better point there means
         the compass stopped across a tilted valley, and the search resumes from
         it -- then end with off-lattice steps to the minima of two local models
         (:func:`_polish`; ``polished`` when one improved). Their result
@@ -245,6 +244,8 @@ def lattice_search(evaluate, lattice: Lattice, groups, columns, *, ftol=1e-10, m
             results[s].polls += len(coarse)
             centres.append(coarse[int(np.argmin(vals))])
         step0 = lattice.coarse_step // 2
+        if model_start and lattice.coarse_step >= 4:
+            step0 = _model_start(run, f, lattice, groups, centres, results, ftols, min_steps)
     else:
         centres = [tuple(int(i) for i in p) for p in start]
         if len(centres) != S or not all(lattice.inside(p) and len(p) == lattice.ndim for p in centres):
@@ -252,9 +253,9 @@ def lattice_search(evaluate, lattice: Lattice, groups, columns, *, ftol=1e-10, m
         run({p: {groups[s] for s in range(S) if centres[s] == p} for p in set(centres)},
             {p: [s for s in range(S) if centres[s] == p] for p in set(centres)})
         step0 = lattice.coarse_step // 2
-    steps = [step0] * S
-    active = [step0 >= min_steps[s] for s in range(S)]
-    final_step = [max(1, step0) for _ in range(S)]
+    steps = [step0[s] if isinstance(step0, list) else step0 for s in range(S)]
+    active = [steps[s] >= min_steps[s] for s in range(S)]
+    final_step = [max(1, st) for st in steps]
     for s in range(S):
         results[s].converged = not active[s]
 
@@ -264,16 +265,14 @@ def lattice_search(evaluate, lattice: Lattice, groups, columns, *, ftol=1e-10, m
 
     def completion(p, step, s):
         """The polish stencil beyond the compass poll: both corners on the diagonal through the
-        separable vertex, and per axis a point two steps out (descent side) unless one is known."""
+        separable vertex (points two steps out along the axes are used when known: usually the
+        previous level's poll)."""
         out = []
         slope = np.zeros(lattice.ndim)
         for k in range(lattice.ndim):
             lo, hi = _shifted(p, k, -step), _shifted(p, k, step)
             if lattice.inside(lo) and lattice.inside(hi):
                 slope[k] = f(s, hi) - f(s, lo)
-            two = [q for q in (_shifted(p, k, -2 * step), _shifted(p, k, 2 * step)) if lattice.inside(q)]
-            if two and not any((q, groups[s]) in memo for q in two):
-                out.append(two[0] if len(two) == 1 or slope[k] < 0 else two[1])
         if lattice.ndim == 2:
             sign = np.where(slope > 0, -1, 1)
             for q in (tuple(int(c + si * step) for c, si in zip(p, sign)),
@@ -386,28 +385,7 @@ def _polish(run, f, lattice, groups, polish, centres, results, ftols, final_step
         if groups[s] not in polish or not r.converged or r.stopped_flat:
             continue
         c, h = centres[s], final_step[s]
-        fc = f(s, c)
-        offsets, values = [], []
-        for k in range(lattice.ndim):
-            j = [j for j in (-2, -1, 0, 1, 2) if lattice.inside(_shifted(c, k, j * h))]
-            y = [known(s, _shifted(c, k, i * h)) for i in j]
-            keep = [(i, v) for i, v in zip(j, y) if np.isfinite(v)]
-            offsets.append([i for i, _ in keep])
-            values.append([v for _, v in keep])
-        candidates = []
-        for degree in (4, 2):
-            polys = []
-            for off, val in zip(offsets, values):
-                use = [(i, v) for i, v in zip(off, val) if degree == 4 or abs(i) <= 1]
-                if not {-1, 0, 1} <= {i for i, _ in use}:
-                    polys.append(None)
-                    continue
-                x, y = zip(*use)
-                polys.append(np.polynomial.Polynomial.fit(x, y, len(x) - 1, domain=[-1, 1], window=[-1, 1]))
-            a12 = _cross_term(lattice, polys, fc, lambda q: known(s, q), c, h, all_corners=degree == 4)
-            x, gain = _model_minimum(polys, a12)
-            if gain > ftols[s] * abs(fc) and not any(np.allclose(x, y, rtol=0, atol=1e-9) for y, _ in candidates):
-                candidates.append((x, fc - gain))
+        candidates = _model_candidates(lattice, lambda q: known(s, q), c, h, ftols[s])
         if candidates:
             pending[s] = (c, h, candidates)
     # the axis-polynomial candidate first; the quadratic one only where the first missed its prediction
@@ -429,6 +407,77 @@ def _polish(run, f, lattice, groups, polish, centres, results, ftols, final_step
                 results[s].polished = True
             if fq <= pred + atol:  # the model held: its minimum is the answer
                 del pending[s]
+
+
+def _model_start(run, f, lattice, groups, centres, results, ftols, min_steps):
+    """Move each search from its best coarse point to its coarse model's minimum; return the start steps.
+
+    The models of :func:`_model_candidates` on the coarse grid (step ``H``) put
+    the minimum within a coarse cell; the point nearest to it on the lattice of
+    step ``H / 4`` is evaluated and taken when better, and those searches start
+    polling at ``H / 4`` instead of ``H / 2`` (one level fewer). Searches whose
+    final step is coarser than ``H / 4`` keep ``H / 2``.
+    """
+    H, fine = lattice.coarse_step, lattice.coarse_step // 4
+
+    def known(s, q):
+        try:
+            return f(s, q)
+        except KeyError:
+            return np.nan
+
+    steps, requests, askers, moved = [], {}, {}, {}
+    for s in range(len(centres)):
+        if fine < min_steps[s]:
+            steps.append(H // 2)
+            continue
+        steps.append(fine)
+        cands = _model_candidates(lattice, lambda q: known(s, q), centres[s], H, ftols[s])
+        if not cands:
+            continue
+        q = tuple(int(ci + round(xi * H / fine) * fine) for ci, xi in zip(centres[s], cands[0][0]))
+        if q != centres[s] and lattice.inside(q):
+            moved[s] = q
+            requests.setdefault(q, set()).add(groups[s])
+            askers.setdefault(q, []).append(s)
+    run(requests, askers)
+    for s, q in moved.items():
+        results[s].polls += 1
+        if f(s, q) < f(s, centres[s]):
+            centres[s] = q
+    return steps
+
+
+def _model_candidates(lattice, value, c, h, ftol):
+    """Minima ``(x, predicted value)`` of the axis-polynomial and the quadratic model around ``c``.
+
+    ``value(q)`` gives the known objective at lattice point ``q`` (NaN if
+    unknown); ``x`` is in units of ``h`` (see :func:`_polish`). A model enters
+    when it predicts more than ``ftol |f(c)|`` of improvement; the second is
+    dropped when it coincides with the first.
+    """
+    fc = value(c)
+    offsets, values = [], []
+    for k in range(lattice.ndim):
+        j = [j for j in (-2, -1, 0, 1, 2) if lattice.inside(_shifted(c, k, j * h))]
+        keep = [(i, v) for i, v in ((i, value(_shifted(c, k, i * h))) for i in j) if np.isfinite(v)]
+        offsets.append([i for i, _ in keep])
+        values.append([v for _, v in keep])
+    candidates = []
+    for degree in (4, 2):
+        polys = []
+        for off, val in zip(offsets, values):
+            use = [(i, v) for i, v in zip(off, val) if degree == 4 or abs(i) <= 1]
+            if not {-1, 0, 1} <= {i for i, _ in use}:
+                polys.append(None)
+                continue
+            x, y = zip(*use)
+            polys.append(np.polynomial.Polynomial.fit(x, y, len(x) - 1, domain=[-1, 1], window=[-1, 1]))
+        a12 = _cross_term(lattice, polys, fc, value, c, h, all_corners=degree == 4)
+        x, gain = _model_minimum(polys, a12)
+        if gain > ftol * abs(fc) and not any(np.allclose(x, y, rtol=0, atol=1e-9) for y, _ in candidates):
+            candidates.append((x, fc - gain))
+    return candidates
 
 
 def _cross_term(lattice, polys, fc, value, c, h, all_corners):
