@@ -7,7 +7,8 @@ polls whose union is de-duplicated and evaluated once per round, everything
 memoised. One evaluation is one guarded Cholesky of ``K(v) + sn'^2 I`` that
 gives the objectives of *all* datasets of the ``(kernel, N)`` and both criteria
 (:class:`gpcore.batch.SharedEvaluator`). Bounds: ``kernel.bounds`` for ``v``,
-``learning.noise_ratio_bounds`` for ``sn'``. MLE searches end with a polish
+``learning.noise_ratio_bounds`` for ``sn'``. MLE searches start from their
+coarse-grid model's minimum one level finer (``model_start``) and end with a polish
 (:mod:`gpcore.search`): a completion stencil, then the best of the minima of a
 quadratic and of an axis-polynomial model of it (the likelihood is sharply
 peaked, its curvature grows with N, and it is skewed along ``ln v``); RMSE searches may stop one level coarser

@@ -179,6 +179,12 @@ def lattice_search(evaluate, lattice: Lattice, groups, columns, *, ftol=1e-10, m
         (:func:`_polish`; ``polished`` when one improved). Their result
         ``index`` is then a tuple of floats, while the bound flags and the
         stencil refer to the last lattice centre.
+    model_start : bool
+        After the coarse grid, move each search to the lattice point (step
+        ``H / 4`` of the coarse step ``H``) nearest to the minimum of its
+        coarse-grid model (:func:`_model_start`) and start polling at ``H / 4``:
+        one level fewer (N = 2000, MLE: 7-20 % fewer factorisations for ks, kp0,
+        kp1; kgd, whose coarse models are poorer, 7 % more).
     polish_atol : float
         The second (quadratic) polish candidate is evaluated only where the
         first (axis-polynomial) one came out more than this above its model's

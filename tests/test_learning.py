@@ -524,3 +524,18 @@ def test_completion_stencil_moves_a_search_stopped_across_a_tilted_valley():
     res = _function_search(fun, lat)
     assert res.converged and not better_corner(res.stencil[0])
     assert res.value < plain.value
+
+
+def test_model_start_skips_a_level_and_finds_the_same_optimum():
+    lat = Lattice((0.0, 0.0), (1.0, 1.0), (5, 5), 3)  # coarse step 8, finest 1/32
+    minima = np.array([[0.53, 0.31], [0.2, 0.77], [0.81, 0.45]])
+    calls_a, calls_b = [], []
+    a = lattice_search(_bowls(minima, lat, calls_a), lat, ["a"] * 3, [0, 1, 2])
+    b = lattice_search(_bowls(minima, lat, calls_b), lat, ["a"] * 3, [0, 1, 2], model_start=True)
+    for ra, rb in zip(a.results, b.results):
+        assert ra.index == rb.index and rb.converged
+    assert b.unique_points < a.unique_points
+    # a search whose final step is coarser than H/4 keeps the usual start step
+    c = lattice_search(_bowls(minima, lat, []), lat, ["a"] * 3, [0, 1, 2], model_start=True, min_step={"a": 4})
+    for rc, m in zip(c.results, minima):
+        assert np.all(np.abs(lat.coords(rc.index) - m) <= 4 * lat.unit / 2 + 1e-12)
