@@ -253,8 +253,9 @@ class SharedEvaluator:
         for v, idx in by_v.items():
             kern = self.kernel(v)
             t0 = time.perf_counter()
-            K = np.empty((n, n))
-            _kernel_blocks(kern, self.distances, out=K)  # = covariance_matrix(kern, 0, distances=...)
+            # lower triangle only (zeros above): the Cholesky and the tridiagonal form read nothing else
+            K = np.zeros((n, n))
+            _kernel_blocks(kern, self.distances, out=K, lower=True)
             self.seconds["kernel"] += time.perf_counter() - t0
             t_k = (time.perf_counter() - t0) / len(idx)
             rmse_here = any(with_rmse[i] for i in idx)
@@ -331,22 +332,30 @@ class SharedEvaluator:
             out[i].rmse, out[i].rmse_sa = rm[i], rs[i]
 
 
-def _kernel_blocks(kern, r, *, out=None, right=None, pixels=None, X=None):
+def _kernel_blocks(kern, r, *, out=None, right=None, pixels=None, X=None, lower=False):
     """``k(r)`` (into ``out``) or ``k(r) @ right``, in row blocks of ~256k elements that stay in cache.
 
     ``r`` is a distance matrix, or ``None`` to compute each block's distances
     from ``pixels`` and ``X``. With ``out``, this is ``K`` of
     :func:`gpcore.regression.covariance_matrix` with zero noise (its diagonal
-    is ``k(0) = 1`` exactly, ``r_ii = 0``), 3-4x faster than 32 MB blocks here.
+    is ``k(0) = 1`` exactly, ``r_ii = 0``), 3-4x faster than 32 MB blocks here;
+    ``lower=True`` fills only its lower triangle, diagonal included (half the
+    kernel evaluations; ``out`` keeps what it held above).
     """
     rows, cols = (len(r), r.shape[1]) if r is not None else (len(pixels), len(X))
     block = max(1, _BLOCK_ELEMENTS // cols)
     res = np.empty((rows, right.shape[1])) if right is not None else out
     for s in range(0, rows, block):
-        rb = r[s : s + block] if r is not None else chordal_distances(pixels[s : s + block], X)
+        e = min(rows, s + block)
+        if right is None and lower:
+            for i in range(s, e, max(1, (e - s) // 4)):  # sub-blocks follow the diagonal closely
+                j = min(e, i + max(1, (e - s) // 4))
+                res[i:j, :j] = kern(r[i:j, :j])
+            continue
+        rb = r[s:e] if r is not None else chordal_distances(pixels[s:e], X)
         kb = kern(rb)
         if right is not None:
-            res[s : s + block] = kb @ right
+            res[s:e] = kb @ right
         else:
-            res[s : s + block] = kb
+            res[s:e] = kb
     return res
