@@ -380,11 +380,7 @@ def _polish(run, f, lattice, groups, polish, centres, results, ftols, final_step
     model's prediction (the model did not hold there). The best of the centre
     and the candidates is the result (``polished`` when a candidate won).
     """
-    def known(s, q):
-        try:
-            return f(s, q)
-        except KeyError:
-            return np.nan
+    known = _known_values(f)
 
     pending = {}
     for s, r in enumerate(results):
@@ -415,6 +411,17 @@ def _polish(run, f, lattice, groups, polish, centres, results, ftols, final_step
                 del pending[s]
 
 
+def _known_values(f):
+    """``known(s, q)``: search ``s``'s memoised objective at ``q``, NaN where not evaluated."""
+    def known(s, q):
+        try:
+            return f(s, q)
+        except KeyError:
+            return np.nan
+
+    return known
+
+
 def _model_start(run, f, lattice, groups, centres, results, ftols, min_steps):
     """Move each search from its best coarse point to its coarse model's minimum; return the start steps.
 
@@ -426,11 +433,7 @@ def _model_start(run, f, lattice, groups, centres, results, ftols, min_steps):
     """
     H, fine = lattice.coarse_step, lattice.coarse_step // 4
 
-    def known(s, q):
-        try:
-            return f(s, q)
-        except KeyError:
-            return np.nan
+    known = _known_values(f)
 
     steps, requests, askers, moved = [], {}, {}, {}
     for s in range(len(centres)):
