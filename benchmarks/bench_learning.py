@@ -4,7 +4,7 @@ For each N (default 1000, 2000, 4000) the datasets are every scene x rotation of
 sample sets (``--workdir`` holding ``results/samples/{scene}/N{n}_r{r}.npz`` from the
 workflow; otherwise the scenes are generated here at 512 x 256 and sampled the same way).
 
-* ours: :func:`gpcore.learning.learn` (MLE only, ks) over *all* datasets at once -- one
+* ours: :func:`gpstudy.learning.learn` (MLE only, ks) over *all* datasets at once -- one
   Cholesky per hyperparameter point serving every dataset; time per dataset = wall / D.
 * scikit-learn: ``ConstantKernel * RBF + WhiteKernel`` (the same model: ``sigma_f^2 ks(ls)``
   plus noise ``sigma_n^2 = sn'^2 sigma_f^2``, chordal distance = Euclidean distance of the
@@ -35,9 +35,9 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 
 from gpcore import kernels, sphere
-from gpcore.batch import Datasets, SharedEvaluator, load_sample_sets
-from gpcore.learning import learn
 from gpcore.likelihood import profiled_log_likelihood
+from gpstudy.evaluator import Datasets, SharedEvaluator, load_sample_sets
+from gpstudy.learning import learn
 
 SCENES = ["arch", "sun_sky", "overcast", "studio", "window_room", "warehouse_lamps", "night_city", "forest_canopy"]
 

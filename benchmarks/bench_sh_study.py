@@ -5,7 +5,7 @@
 2. Per sample count n (paper scale: 8 scenes x 30 rotations = 240 columns,
    L = 50): the GP path (covariance matrix, guarded Cholesky, solves, c* for
    all columns), IPI for all columns, and the nested least-squares errors;
-   and the total of one :meth:`gpcore.sh_study.SHStudy.evaluate`.
+   and the total of one :meth:`gpstudy.sh_study.SHStudy.evaluate`.
 3. Rotation of the GP coefficients at L = 10, 30, 50: eq 35 (rotate the
    samples, n = 2000) versus the Ivanic-Ruedenberg Wigner-D and the exact
    quadrature re-projection; and the closed-form z rotation of 30 angles.
@@ -22,12 +22,13 @@ import time
 import numpy as np
 from threadpoolctl import threadpool_info
 
-from gpcore import kernels, sh, sh_rotation, sh_study
+from gpcore import kernels, sh, sh_rotation
 from gpcore.equirect import EquirectLookup, pixel_directions
 from gpcore.regression import GaussianProcess
 from gpcore.sh_gp import coefficients_from_fit
 from gpcore.sh_lsq import nested_lsq_errors
 from gpcore.sphere import fibonacci_sphere, random_rotation
+from gpstudy import sh_study
 
 
 def median_time(fn, reps: int) -> float:
@@ -67,7 +68,7 @@ def main():
     lookups = [EquirectLookup(m) for m in maps]
     t_ref = median_time(lambda: sh.reference_coefficients(lookup, lmax, ref_n), 1)
     t_all = median_time(lambda: sh.reference_coefficients(lambda d: np.column_stack([f(d) for f in lookups]), lmax, ref_n), 1)
-    t_exact = median_time(lambda: sh_study.equirect_quadrature_coefficients(img, lmax), 1)
+    t_exact = median_time(lambda: sh.equirect_quadrature_coefficients(img, lmax), 1)
     print(f"\n1. reference, {2 * height}x{height} maps, L={lmax}, {ref_n:,} QMC points")
     print(f"   one map:                           {t_ref:8.2f} s")
     print(f"   {scenes} maps in one pass (shared basis): {t_all:8.2f} s   (what rule sh_reference does)")

@@ -22,8 +22,24 @@ from gpcore.sphere import angles_from_directions
 
 from .noise import FractalNoise, ValueNoise
 from .render import (
-    DEG, Landscape, Room, Sun, cap_radius, cap_solid_angle, clear_sky, direction, hemisphere_irradiance, interior,
-    lerp, overcast_sky, render_field, room_with_view, spectral_rgb, splat_discs, tangent_basis, tile_pattern,
+    DEG,
+    Landscape,
+    Room,
+    Sun,
+    cap_radius,
+    cap_solid_angle,
+    clear_sky,
+    direction,
+    hemisphere_irradiance,
+    interior,
+    lerp,
+    overcast_sky,
+    render_field,
+    room_with_view,
+    spectral_rgb,
+    splat_discs,
+    tangent_basis,
+    tile_pattern,
 )
 
 __all__ = ["SCENE_KINDS", "default_params", "generate", "spectral_rgb"]

@@ -42,8 +42,8 @@ from __future__ import annotations
 import numpy as np
 
 from .linalg import Factorization
-from .sphere import check_unit_vectors
 from .regression import check_mean, check_targets, factorize, whitened_residuals
+from .sphere import check_unit_vectors
 
 __all__ = [
     "log_likelihood",

@@ -18,13 +18,17 @@ float or ``(k,)``.
 
 ``relative_rmse`` divides by the (weighted) RMS of the reference, so scenes of
 different brightness can be compared.
+
+For SH coefficients (Section 5.3): ``Er(L)`` of eq 39 (:func:`error_ratio_curves`,
+the ratio of squared norms over the first ``(L+1)^2`` coefficients, every ``L``
+from one prefix sum) and ``E`` of eq 40 (:func:`relative_error`).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["rmse", "relative_rmse", "solid_angle_rmse"]
+__all__ = ["rmse", "relative_rmse", "solid_angle_rmse", "prefix_sums", "error_ratio_curves", "relative_error"]
 
 
 def _prepare(estimate, reference, weights):
@@ -90,3 +94,38 @@ def relative_rmse(estimate, reference, weights=None):
     if np.any(scale == 0):
         raise ValueError("reference is identically zero: relative RMSE undefined")
     return _out(np.sqrt(_mean_square((est - ref) ** 2, w)) / scale)
+
+
+# ------------------------------------------------------------------ SH coefficient errors (eqs 39, 40)
+def prefix_sums(squares, lmax: int) -> np.ndarray:
+    """``S(L) = sum_{i < (L+1)^2} squares[i]`` for ``L = 0 .. lmax``; index axis first."""
+    q = np.asarray(squares, dtype=np.float64)
+    if q.ndim == 0 or q.shape[0] < (lmax + 1) ** 2:
+        raise ValueError(f"squares must have at least (lmax+1)^2 = {(lmax + 1) ** 2} rows, got {q.shape}")
+    ends = (np.arange(lmax + 1) + 1) ** 2 - 1
+    return np.cumsum(q[: (lmax + 1) ** 2], axis=0)[ends]
+
+
+def error_ratio_curves(estimate, reference, lmax: int | None = None) -> np.ndarray:
+    """``Er(L) = sum_{i<M_L} (c*_i - c_i)^2 / sum_{i<M_L} c_i^2`` (eq 39), ``L = 0 .. lmax``.
+
+    ``estimate`` and ``reference`` share the SH index as first axis (extra axes
+    broadcast); ``lmax`` defaults to the degree of the shorter one. A squared
+    ratio, not its square root: 0.3% means 0.003.
+    """
+    est = np.asarray(estimate, dtype=np.float64)
+    ref = np.asarray(reference, dtype=np.float64)
+    if lmax is None:
+        lmax = int(round(np.sqrt(min(est.shape[0], ref.shape[0])))) - 1
+    M = (lmax + 1) ** 2
+    num = prefix_sums((est[:M] - ref[:M]) ** 2, lmax)
+    den = prefix_sums(ref[:M] ** 2, lmax)
+    if np.any(den <= 0.0):
+        raise ValueError("reference has a zero-norm prefix; Er is undefined")
+    return num / den
+
+
+def relative_error(er_other, er_gp) -> np.ndarray:
+    """``E = |Er_other - Er_GP| / Er_GP x 100`` (eq 40), in percent."""
+    er_other, er_gp = np.asarray(er_other, float), np.asarray(er_gp, float)
+    return np.abs(er_other - er_gp) / er_gp * 100.0

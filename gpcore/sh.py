@@ -45,8 +45,10 @@ import threading
 
 import numpy as np
 import sphericart
+from scipy.special import roots_legendre
 
-from .sphere import check_unit_vectors, fibonacci_sphere
+from .equirect import EquirectLookup
+from .sphere import check_unit_vectors, directions_from_angles, fibonacci_sphere
 
 __all__ = [
     "n_coefficients",
@@ -56,6 +58,7 @@ __all__ = [
     "ipi_coefficients",
     "evaluate",
     "reference_coefficients",
+    "equirect_quadrature_coefficients",
 ]
 
 # bytes of basis values built at once inside ipi_coefficients/evaluate/reference
@@ -260,3 +263,47 @@ def _check_rotation(rotation) -> np.ndarray:
     if np.abs(r @ r.T - np.eye(3)).max() > 1e-10 or np.linalg.det(r) <= 0:
         raise ValueError("rotation must be a proper rotation (R R^T = I, det R = +1)")
     return r
+
+
+def equirect_quadrature_coefficients(image, lmax: int, nodes: int = 2) -> np.ndarray:
+    """SH coefficients of the bilinear interpolant of an equirect map (the reference's check).
+
+    :class:`gpcore.equirect.EquirectLookup` is bilinear in ``(theta, phi)``
+    between pixel centres (and across the poles), so integrating ``f Y_lm``
+    with ``nodes`` Gauss-Legendre points per cell in ``theta`` (cells between
+    row centres plus the two polar caps, weight ``sin theta``) and in ``phi``
+    (cells between column centres) is exact up to the variation of ``Y_lm``
+    within a cell. Separable: ``Y_l^m = Lambda_l^|m|(theta) trig_m(phi)``
+    (module :mod:`gpcore.sh`), so ``c_lm = sum_k w_k Lambda(theta_k)
+    sum_j w_j f(theta_k, phi_j) trig_m(phi_j)``; cost ``O(nodes^2 H W L)``.
+    """
+    img = np.asarray(image, dtype=np.float64)
+    if img.ndim != 2 or not np.all(np.isfinite(img)):
+        raise ValueError(f"image must be a finite (H, W) array, got shape {img.shape}")
+    if isinstance(nodes, bool) or int(nodes) != nodes or nodes < 1:
+        raise ValueError(f"nodes must be a positive integer, got {nodes!r}")
+    lookup = EquirectLookup(img)
+    H, W = img.shape
+    g, gw = roots_legendre(int(nodes))
+
+    def cells(edges):
+        a, b = edges[:-1, None], edges[1:, None]
+        return (0.5 * (a + b) + 0.5 * (b - a) * g).ravel(), (0.5 * (b - a) * gw).ravel()
+
+    theta, wt = cells(np.concatenate([[0.0], (np.arange(H) + 0.5) * np.pi / H, [np.pi]]))
+    phi, wp = cells((np.arange(W + 1) + 0.5) * 2.0 * np.pi / W)
+    wt = wt * np.sin(theta)
+    m = np.arange(lmax + 1)
+    trig = np.concatenate([np.cos(np.outer(phi, m)), np.sin(np.outer(phi, m))], axis=1) * wp[:, None]
+    fourier = np.empty((len(theta), 2 * (lmax + 1)))  # [cos | sin] projections per theta node
+    rows = max(1, 2_000_000 // len(phi))
+    for s in range(0, len(theta), rows):
+        t = theta[s : s + rows]
+        d = directions_from_angles(np.repeat(t, len(phi)), np.tile(phi, len(t)))
+        fourier[s : s + rows] = lookup(d).reshape(len(t), len(phi)) @ trig
+    deg = degree_of_index(lmax)
+    order = np.arange(len(deg)) - deg * deg - deg
+    lam = real_sh(lmax, directions_from_angles(theta, np.zeros_like(theta)))
+    lam = lam[:, deg * deg + deg + np.abs(order)]  # Lambda_l^|m| (the m >= 0 column at phi = 0)
+    col = np.where(order >= 0, np.abs(order), lmax + 1 + np.abs(order))
+    return np.einsum("k,ki,ki->i", wt, lam, fourier[:, col])

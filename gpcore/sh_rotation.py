@@ -38,16 +38,13 @@ import numpy as np
 from scipy.special import roots_legendre
 
 from . import sh, spectral
-from .regression import GaussianProcess
 from .sh_gp import coefficients_from_fit
-from .sphere import fibonacci_sphere, random_rotation
 
 __all__ = [
     "rotate_z",
     "wigner_blocks",
     "rotate",
     "exact_sphere_quadrature",
-    "rotation_study",
     "fast_rotation_check",
     "ROTATION_METHODS",
 ]
@@ -264,13 +261,3 @@ def fast_rotation_check(gp, rotations, lmax_list) -> list[dict]:
             }
         )
     return rows
-
-
-def rotation_study(kernel, noise_ratio, lookup, n, lmax_list, count, seed) -> list[dict]:
-    """The fast-rotation check of the report: GP fit of ``lookup`` at ``n`` Fibonacci points,
-    ``count`` uniformly random rotations (``SeedSequence([seed, 35, i])``), then
-    :func:`fast_rotation_check`."""
-    X = fibonacci_sphere(int(n))
-    gp = GaussianProcess(kernel, noise_ratio, mean="sample").fit(X, lookup(X))
-    rotations = [random_rotation(np.random.SeedSequence([int(seed), 35, i])) for i in range(int(count))]
-    return fast_rotation_check(gp, rotations, lmax_list)

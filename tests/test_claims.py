@@ -1,10 +1,10 @@
-"""The claims manifest (gpcore.claims)."""
+"""The claims manifest (gpreport.claims)."""
 import math
 
 import pandas as pd
 import pytest
 
-from gpcore.claims import claims_markdown, read_claims, verdict
+from gpreport.claims import claims_markdown, read_claims, verdict
 
 
 def test_verdict_relative_and_absolute():

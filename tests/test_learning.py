@@ -1,4 +1,4 @@
-"""The batched learner (gpcore.learning) and its shared lattice search (gpcore.search).
+"""The batched learner (gpstudy.learning) and its shared lattice search (gpstudy.search).
 
 Oracles: analytic bowls for the search; direct gpcore evaluations (profiled
 likelihood, GaussianProcess.predict on the world directions) for the objectives
@@ -14,8 +14,11 @@ from threadpoolctl import threadpool_limits
 
 from gpcore import kernels, sphere
 from gpcore.equirect import EquirectLookup, pixel_directions
-from gpcore.batch import Datasets, SharedEvaluator, eval_grid, load_sample_sets
-from gpcore.learning import (
+from gpcore.likelihood import profiled_log_likelihood
+from gpcore.metrics import rmse
+from gpcore.regression import GaussianProcess
+from gpstudy.evaluator import Datasets, SharedEvaluator, eval_grid, load_sample_sets
+from gpstudy.learning import (
     check_records,
     grid_evaluate,
     learn,
@@ -23,10 +26,7 @@ from gpcore.learning import (
     parameter_flags,
     support_profile,
 )
-from gpcore.likelihood import profiled_log_likelihood
-from gpcore.metrics import rmse
-from gpcore.regression import GaussianProcess
-from gpcore.search import Lattice, lattice_search
+from gpstudy.search import Lattice, lattice_search
 
 
 @pytest.fixture(autouse=True)
@@ -348,7 +348,7 @@ def test_smoke_workflow_produces_every_learning_output(tmp_path):
 
     import pandas as pd
 
-    from gpcore.claims import read_claims
+    from gpreport.claims import read_claims
 
     root = Path(__file__).resolve().parent.parent
     res = subprocess.run(
@@ -452,7 +452,7 @@ def test_polish_follows_a_tilted_valley_with_the_cross_term():
 
 
 def test_figure4_axes_hold_both_optima_inside_the_bounds():
-    from gpcore.learning import grid_around
+    from gpstudy.learning import grid_around
 
     recs = [{"param": "ls", "value": 1.0637, "noise_ratio": 1e-3}, {"param": "ls", "value": 0.21, "noise_ratio": 0.09}]
     bounds = {"ls": (0.02, 4.0), "noise_ratio": (1e-3, 3.0)}

@@ -1,4 +1,4 @@
-"""Tables of the learning study (gpcore.learning_tables): Table 2, eq 36, Table 3 rule, claims."""
+"""Tables of the learning study (gpreport.learning_tables): Table 2, eq 36, Table 3 rule, claims."""
 
 import json
 from pathlib import Path
@@ -7,14 +7,14 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from gpcore.learning_tables import (
+from gpreport.learning_tables import (
     eq36_fits,
     fit_power_law,
     learning_claims,
     ranking,
     read_learning_results,
-    reconstruction_summary,
     recommend,
+    reconstruction_summary,
     summarise,
     support_penalties,
     table2,
@@ -176,7 +176,7 @@ def test_reconstruction_ranking_and_claims():
 
 
 def test_figure4_contours_the_excess_over_the_grid_optimum():
-    from gpcore.learning_plots import contour_levels, excess_over_optimum
+    from gpreport.learning_plots import contour_levels, excess_over_optimum
 
     ll = np.array([[-10.0, -3.0], [np.nan, -2.5]])
     ex = excess_over_optimum("ll", ll)

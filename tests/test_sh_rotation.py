@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from gpcore import kernels, sh, sh_rotation
+from gpstudy import sh_study
 from gpcore.regression import GaussianProcess
 from gpcore.sh_gp import coefficients_from_fit
 from gpcore.sphere import fibonacci_sphere, random_rotation, rotation_about_z
@@ -123,7 +124,7 @@ def test_eq35_rotation_equals_refit_on_rotated_samples_and_wigner():
 
 
 def test_rotation_study_runs_on_a_lookup():
-    rows = sh_rotation.rotation_study(kernels.make("kgd", sg=1.5), 0.1, lambda d: 1 + d[:, 2] ** 2, 100, [3], 2, seed=1)
+    rows = sh_study.rotation_study(kernels.make("kgd", sg=1.5), 0.1, lambda d: 1 + d[:, 2] ** 2, 100, [3], 2, seed=1)
     assert len(rows) == 1 and rows[0]["rel_diff_eq35_vs_quadrature"] < 1e-12
 
 

@@ -8,9 +8,11 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from gpcore import claims, kernels, sh, sh_gp, sh_lsq, sh_study, sh_tables
+from gpcore import kernels, metrics, sh, sh_gp, sh_lsq
 from gpcore.equirect import EquirectLookup, pixel_directions
 from gpcore.sphere import directions_from_angles, fibonacci_sphere
+from gpreport import claims, sh_tables
+from gpstudy import sh_study
 
 ROOT = Path(__file__).resolve().parent.parent
 KGD = kernels.make("kgd", sg=1.5)
@@ -28,20 +30,20 @@ def band_limited(seed=0, band=4, lmax=6):
 def test_error_ratio_curves_equal_a_direct_loop():
     rng = np.random.default_rng(1)
     ref, est = rng.normal(size=(49, 3)), rng.normal(size=(49, 3))
-    er = sh_study.error_ratio_curves(est, ref)
+    er = metrics.error_ratio_curves(est, ref)
     assert er.shape == (7, 3)
     for L in range(7):
         M = (L + 1) ** 2
         np.testing.assert_allclose(er[L], ((est[:M] - ref[:M]) ** 2).sum(0) / (ref[:M] ** 2).sum(0), rtol=1e-13)
     # a longer estimate is cut to the reference's degree; an explicit lmax cuts both
-    np.testing.assert_allclose(sh_study.error_ratio_curves(np.vstack([est, est[:15]]), ref), er)
-    np.testing.assert_allclose(sh_study.error_ratio_curves(est, ref, lmax=3), er[:4])
+    np.testing.assert_allclose(metrics.error_ratio_curves(np.vstack([est, est[:15]]), ref), er)
+    np.testing.assert_allclose(metrics.error_ratio_curves(est, ref, lmax=3), er[:4])
     with pytest.raises(ValueError, match="zero-norm"):
-        sh_study.error_ratio_curves(est, np.zeros_like(ref))
+        metrics.error_ratio_curves(est, np.zeros_like(ref))
 
 
 def test_relative_error_is_eq40():
-    np.testing.assert_allclose(sh_study.relative_error([0.006, 0.002], [0.003, 0.004]), [100.0, 50.0])
+    np.testing.assert_allclose(metrics.relative_error([0.006, 0.002], [0.003, 0.004]), [100.0, 50.0])
 
 
 # ----------------------------------------------------------------------------- the search
@@ -121,15 +123,15 @@ def test_adaptive_search_rejects_non_finite_values():
 def test_reference_ipi_gp_lsq_converge_on_a_band_limited_function():
     c, f = band_limited()
     L = 6
-    ref = [sh_study.error_ratio_curves(sh.reference_coefficients(f, L, n), c)[-1] for n in (1000, 10000, 100000)]
+    ref = [metrics.error_ratio_curves(sh.reference_coefficients(f, L, n), c)[-1] for n in (1000, 10000, 100000)]
     assert ref[0] > ref[1] > ref[2] and ref[2] < 1e-11
     curves = {m: [] for m in sh_study.METHODS}
     for n in (100, 400, 1600, 3200):
         X = fibonacci_sphere(n)
         t = f(X)
-        curves["ipi"].append(sh_study.error_ratio_curves(sh.ipi_coefficients(X, t, L), c)[-1])
-        curves["gp"].append(sh_study.error_ratio_curves(sh_gp.gp_sh_coefficients(KGD, 0.1, X, t, L), c)[-1])
-        curves["lsq"].append(sh_study.error_ratio_curves(sh_lsq.lsq_coefficients(X, t, L, 1e-10), c)[-1])
+        curves["ipi"].append(metrics.error_ratio_curves(sh.ipi_coefficients(X, t, L), c)[-1])
+        curves["gp"].append(metrics.error_ratio_curves(sh_gp.gp_sh_coefficients(KGD, 0.1, X, t, L), c)[-1])
+        curves["lsq"].append(metrics.error_ratio_curves(sh_lsq.lsq_coefficients(X, t, L, 1e-10), c)[-1])
     for m, er in curves.items():
         assert all(a > b for a, b in zip(er[:-1], er[1:])) or max(er) < 1e-15, (m, er)
         assert er[-1] < 1e-6, (m, er)
@@ -157,7 +159,7 @@ def test_equirect_quadrature_matches_brute_force_projection():
     H = 8
     img = np.random.default_rng(4).uniform(0, 2, size=(H, 2 * H))
     L, q = 5, 3
-    got = sh_study.equirect_quadrature_coefficients(img, L, nodes=q)
+    got = sh.equirect_quadrature_coefficients(img, L, nodes=q)
     # brute force: the same nodes, every direction through real_sh and the lookup
     from scipy.special import roots_legendre
 
@@ -178,11 +180,11 @@ def test_equirect_quadrature_is_exact_against_dense_qmc():
     H = 16
     d = pixel_directions(H, 2 * H)
     img = np.exp(2 * d[..., 0]) + (d[..., 2] > 0.3)
-    exact = sh_study.equirect_quadrature_coefficients(img, 6, nodes=4)
+    exact = sh.equirect_quadrature_coefficients(img, 6, nodes=4)
     qmc = sh.reference_coefficients(EquirectLookup(img), 6, 400_000)
-    assert sh_study.error_ratio_curves(qmc, exact)[-1] < 1e-8
+    assert metrics.error_ratio_curves(qmc, exact)[-1] < 1e-8
     # a constant map: only the sin(theta) weight varies within a cell; Gauss error ~ (pi / H)^(2 q)
-    const = {q: sh_study.equirect_quadrature_coefficients(np.full((H, 2 * H), 3.0), 6, nodes=q) for q in (2, 6)}
+    const = {q: sh.equirect_quadrature_coefficients(np.full((H, 2 * H), 3.0), 6, nodes=q) for q in (2, 6)}
     np.testing.assert_allclose(const[6][0], 3 * np.sqrt(4 * np.pi), rtol=1e-13)
     assert 1e-9 < abs(const[2][0] / (3 * np.sqrt(4 * np.pi)) - 1) < 1e-6
     assert np.abs(const[6][1:]).max() < 1e-12

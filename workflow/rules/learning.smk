@@ -1,6 +1,6 @@
 # Stage: hyperparameter learning (Section 5.1): Table 2, eq 36, Table 3, Figure 4.
 # One `learn` job per (kernel, N) over ALL scenes and rotations: at a given N every dataset
-# shares K, so one factorisation per hyperparameter point serves them all (gpcore.learning).
+# shares K, so one factorisation per hyperparameter point serves them all (gpstudy.learning).
 # The price: that job reruns when any scene changes.
 
 LEARN = config["learning"]

@@ -1,6 +1,6 @@
 """Claims manifest: concatenate each stage's claims fragment, summarise verdicts."""
-from gpcore.io import atomic_write_text, script_logging
-from gpcore.claims import claims_markdown, read_claims
+from gpreport.claims import claims_markdown, read_claims
+from gpstudy.io import atomic_write_text, script_logging
 
 log = script_logging(snakemake)
 claims = read_claims(snakemake.input)

@@ -3,8 +3,8 @@ import json
 
 import pandas as pd
 
-from gpcore.io import atomic_write_text, script_logging
-from gpcore.learning_tables import learning_claims
+from gpreport.learning_tables import learning_claims
+from gpstudy.io import atomic_write_text, script_logging
 
 log = script_logging(snakemake)
 i, p = snakemake.input, snakemake.params

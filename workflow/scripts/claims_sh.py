@@ -1,8 +1,8 @@
 """Claims fragment of the SH study: the paper's Section 5.3 numbers and statements against ours."""
 import pandas as pd
 
-from gpcore import sh_tables
-from gpcore.io import atomic_write_text, script_logging
+from gpreport import sh_tables
+from gpstudy.io import atomic_write_text, script_logging
 
 log = script_logging(snakemake)
 i = snakemake.input

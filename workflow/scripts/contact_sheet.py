@@ -1,6 +1,6 @@
 """Contact sheet of every scene's tone-mapped map."""
 from data_synth import exr, preview
-from gpcore.io import script_logging
+from gpstudy.io import script_logging
 
 log = script_logging(snakemake)
 items = [(name, exr.read_rgb(path)) for name, path in zip(snakemake.params.scenes, snakemake.input)]

@@ -2,9 +2,9 @@
 import numpy as np
 import pandas as pd
 
-from gpcore.io import atomic_write_json, atomic_write_text, save_figure, script_logging
-from gpcore.learning_tables import PAPER_EQ36, eq36_fits
-from gpcore.learning_plots import eq36_figure
+from gpreport.learning_plots import eq36_figure
+from gpreport.learning_tables import PAPER_EQ36, eq36_fits
+from gpstudy.io import atomic_write_json, atomic_write_text, save_figure, script_logging
 
 log = script_logging(snakemake)
 ours, paper = pd.read_csv(snakemake.input.table2), pd.read_csv(snakemake.input.paper)

@@ -6,7 +6,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from gpcore import kernels
-from gpcore.io import save_figure, script_logging
+from gpstudy.io import save_figure, script_logging
 
 log = script_logging(snakemake)
 theta = np.linspace(0.0, np.pi, 721)

@@ -7,8 +7,8 @@ import numpy as np
 import pandas as pd
 
 from gpcore import kernels, spectral
-from gpcore.claims import verdict
-from gpcore.io import atomic_write_text, save_figure, script_logging
+from gpreport.claims import verdict
+from gpstudy.io import atomic_write_text, save_figure, script_logging
 
 log = script_logging(snakemake)
 p = snakemake.params

@@ -1,8 +1,8 @@
 """Figure 4: contours of the profiled log likelihood (top) and RMSE (bottom) per kernel, both optima marked."""
 import numpy as np
 
-from gpcore.io import save_figure, script_logging
-from gpcore.learning_plots import figure4_figure
+from gpreport.learning_plots import figure4_figure
+from gpstudy.io import save_figure, script_logging
 
 log = script_logging(snakemake)
 grids = [dict(np.load(f)) for f in snakemake.input]

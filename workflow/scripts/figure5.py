@@ -8,11 +8,11 @@ import pandas as pd
 from data_synth.exr import read_values
 from gpcore import kernels
 from gpcore.equirect import EquirectLookup, pixel_directions
-from gpcore.io import atomic_write_text, save_figure, script_logging
-from gpcore.learning_plots import figure5_figure
-from gpcore.learning_tables import ranking, reconstruction_summary
 from gpcore.metrics import rmse, solid_angle_rmse
 from gpcore.regression import GaussianProcess
+from gpreport.learning_plots import figure5_figure
+from gpreport.learning_tables import ranking, reconstruction_summary
+from gpstudy.io import atomic_write_text, save_figure, script_logging
 
 log = script_logging(snakemake)
 i, p = snakemake.input, snakemake.params

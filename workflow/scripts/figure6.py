@@ -2,8 +2,8 @@
 import numpy as np
 import pandas as pd
 
-from gpcore import sh_tables
-from gpcore.io import atomic_write_text, save_figure, script_logging
+from gpreport import sh_tables
+from gpstudy.io import atomic_write_text, save_figure, script_logging
 
 log = script_logging(snakemake)
 res = dict(np.load(snakemake.input.study))

@@ -1,13 +1,13 @@
 """Learn job: (ls or sg, noise ratio) of every scene x rotation at one (kernel, N), both criteria.
 
-One factorisation per hyperparameter point serves all datasets (gpcore.learning).
+One factorisation per hyperparameter point serves all datasets (gpstudy.learning).
 """
 from threadpoolctl import threadpool_limits
 
 from data_synth.exr import read_values
-from gpcore.batch import SharedEvaluator, load_sample_sets
-from gpcore.io import atomic_savez, atomic_write_json, provenance, script_logging
-from gpcore.learning import learn
+from gpstudy.evaluator import SharedEvaluator, load_sample_sets
+from gpstudy.io import atomic_savez, atomic_write_json, provenance, script_logging
+from gpstudy.learning import learn
 
 log = script_logging(snakemake)
 p, kernel = snakemake.params, snakemake.wildcards.kernel

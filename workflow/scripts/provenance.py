@@ -1,5 +1,5 @@
 """Provenance of the run: git revision, config hash, package versions, BLAS, seeds."""
-from gpcore.io import atomic_write_json, provenance, script_logging
+from gpstudy.io import atomic_write_json, provenance, script_logging
 
 log = script_logging(snakemake)
 info = provenance(dict(snakemake.params.config))

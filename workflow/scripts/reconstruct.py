@@ -5,8 +5,8 @@ import json
 from threadpoolctl import threadpool_limits
 
 from data_synth.exr import read_values
-from gpcore.batch import SharedEvaluator, load_sample_sets
-from gpcore.io import atomic_write_json, provenance, script_logging
+from gpstudy.evaluator import SharedEvaluator, load_sample_sets
+from gpstudy.io import atomic_write_json, provenance, script_logging
 
 log = script_logging(snakemake)
 p, kernel, n = snakemake.params, snakemake.wildcards.kernel, int(snakemake.wildcards.n)

@@ -3,15 +3,16 @@ import pandas as pd
 from threadpoolctl import threadpool_limits
 
 from data_synth.exr import read_values
-from gpcore import kernels, sh_rotation
+from gpcore import kernels
 from gpcore.equirect import EquirectLookup
-from gpcore.io import atomic_write_text, script_logging
+from gpstudy import sh_study
+from gpstudy.io import atomic_write_text, script_logging
 
 log = script_logging(snakemake)
 threadpool_limits(snakemake.threads)  # BLAS and OpenMP (sphericart) threads = the rule's threads
 c, rc = snakemake.params.sh, snakemake.params.sh["rotation_check"]
 lookup = EquirectLookup(read_values(snakemake.input[0], value=snakemake.params.value))
-rows = sh_rotation.rotation_study(kernels.make(c["kernel"], **c["hyper"]), c["noise_ratio"], lookup,
+rows = sh_study.rotation_study(kernels.make(c["kernel"], **c["hyper"]), c["noise_ratio"], lookup,
                                   rc["n"], rc["lmax"], rc["rotations"], snakemake.params.seed)
 table = pd.DataFrame(rows)
 atomic_write_text(snakemake.output.csv, table.to_csv(index=False))

@@ -1,8 +1,8 @@
 """Sample job: values of one scene at every rotated Fibonacci set (N, r)."""
 from data_synth.exr import read_values
 from gpcore.equirect import EquirectLookup
-from gpcore.io import atomic_savez, script_logging
 from gpcore.sphere import rotated_fibonacci_set
+from gpstudy.io import atomic_savez, script_logging
 
 log = script_logging(snakemake)
 p = snakemake.params

@@ -1,8 +1,8 @@
 """Samples needed by GP, IPI and least squares to reach each target Er, at the table degrees."""
 import numpy as np
 
-from gpcore import sh_tables
-from gpcore.io import atomic_write_text, script_logging
+from gpreport import sh_tables
+from gpstudy.io import atomic_write_text, script_logging
 
 log = script_logging(snakemake)
 res = dict(np.load(snakemake.input.study))

@@ -1,6 +1,6 @@
 """Scene job: generate a procedural map or validate a user's map; write EXR + preview."""
 from data_synth import exr, preview, scenes
-from gpcore.io import script_logging
+from gpstudy.io import script_logging
 
 log = script_logging(snakemake)
 spec, res = snakemake.params.spec, snakemake.params.resolution

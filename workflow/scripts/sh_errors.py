@@ -5,9 +5,11 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 
 from data_synth.exr import read_values
-from gpcore import kernels, sh_study, sh_tables
+from gpcore import kernels
 from gpcore.equirect import EquirectLookup
-from gpcore.io import atomic_savez, atomic_write_json, provenance, script_logging
+from gpreport import sh_tables
+from gpstudy import sh_study
+from gpstudy.io import atomic_savez, atomic_write_json, provenance, script_logging
 
 log = script_logging(snakemake)
 threadpool_limits(snakemake.threads)  # BLAS and OpenMP (sphericart) threads = the rule's threads

@@ -10,9 +10,9 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 
 from data_synth.exr import read_values
-from gpcore import sh, sh_study
+from gpcore import metrics, sh
 from gpcore.equirect import EquirectLookup
-from gpcore.io import atomic_savez, provenance, script_logging
+from gpstudy.io import atomic_savez, provenance, script_logging
 
 log = script_logging(snakemake)
 threadpool_limits(snakemake.threads)  # BLAS and OpenMP (sphericart) threads = the rule's threads
@@ -25,8 +25,8 @@ seconds = time.perf_counter() - t0
 log.info("%d scenes: %d QMC samples to L=%d in %.1f s", len(maps), p.samples, p.lmax, seconds)
 for scene, values, ref, out in zip(p.scenes, maps, refs.T, snakemake.output):
     t1 = time.perf_counter()
-    exact = sh_study.equirect_quadrature_coefficients(values, p.lmax, nodes=p.nodes)
-    er = sh_study.error_ratio_curves(ref, exact)
+    exact = sh.equirect_quadrature_coefficients(values, p.lmax, nodes=p.nodes)
+    er = metrics.error_ratio_curves(ref, exact)
     atomic_savez(out, coefficients=ref, exact=exact, er_reference=er, n=p.samples, seconds_reference=seconds / len(maps),
                  seconds_exact=time.perf_counter() - t1, provenance=json.dumps(provenance(p.config)))
     log.info("%s: exact quadrature %.1f s; max Er(reference) over L = %.3g", scene, time.perf_counter() - t1, er[1:].max())

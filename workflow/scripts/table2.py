@@ -1,8 +1,8 @@
 """Table 2: mean (std) of the learned hyperparameters per kernel, N and criterion, beside the paper's."""
 import pandas as pd
 
-from gpcore.io import atomic_write_text, script_logging
-from gpcore.learning_tables import per_scene, read_learning_results, table2, table2_latex, table2_markdown
+from gpreport.learning_tables import per_scene, read_learning_results, table2, table2_latex, table2_markdown
+from gpstudy.io import atomic_write_text, script_logging
 
 log = script_logging(snakemake)
 out = snakemake.output

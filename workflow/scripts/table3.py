@@ -1,13 +1,13 @@
 """Table 3: recommended general-purpose hyperparameters from our learned values, by the rule of
-gpcore.learning_tables (kgd: mean sg; ks: eq 36; kp0/kp1: smallest support within tolerance)."""
+gpreport.learning_tables (kgd: mean sg; ks: eq 36; kp0/kp1: smallest support within tolerance)."""
 import json
 
 import numpy as np
 import pandas as pd
 
-from gpcore.io import atomic_write_json, atomic_write_text, save_figure, script_logging
-from gpcore.learning_plots import support_figure
-from gpcore.learning_tables import read_learning_results, recommend, support_penalties
+from gpreport.learning_plots import support_figure
+from gpreport.learning_tables import read_learning_results, recommend, support_penalties
+from gpstudy.io import atomic_write_json, atomic_write_text, save_figure, script_logging
 
 log = script_logging(snakemake)
 p, t3cfg = snakemake.params, snakemake.params.table3

@@ -11,7 +11,7 @@ frame of ``X`` and compared with the reference turned by ``-phi_r``
   ``K + sn'^2 I`` serve all scenes x rotations as columns (eqs 34-38);
 - the coefficients up to ``lmax`` hold every smaller ``L`` as a prefix, so
   ``Er(L)`` (eq 39) for all ``L`` comes from prefix sums
-  (:func:`error_ratio_curves`); the ridge fit has its own nested form
+  (:func:`gpcore.metrics.error_ratio_curves`); the ridge fit has its own nested form
   (:func:`gpcore.sh_lsq.nested_lsq_errors`).
 
 ``Er`` is the ratio of *squared* norms (eq 39), averaged over the rotations;
@@ -29,7 +29,7 @@ genuine crossing (met at ``n``, missed at the lattice point below) and counts
 the evaluated points above it that miss the target again (``recrossings``).
 A target not met at ``n_max`` is reported as ``above_n_max``, one met already
 at ``n_min`` as ``below_n_min``. The report tables, Figure 6 and the claims
-are built from :func:`run_study`'s arrays in :mod:`gpcore.sh_tables`.
+are built from :func:`run_study`'s arrays in :mod:`gpreport.sh_tables`.
 """
 
 from __future__ import annotations
@@ -38,71 +38,32 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.special import roots_legendre
 
-from . import sh, spectral
-from .equirect import EquirectLookup
-from .kernels import Kernel
-from .regression import GaussianProcess
-from .sh_gp import coefficients_from_fit
-from .sh_lsq import nested_lsq_errors
-from .sh_rotation import rotate_z
-from .sphere import directions_from_angles, fibonacci_sphere, rotation_about_z
+from gpcore import sh, sh_rotation, spectral
+from gpcore.kernels import Kernel
+from gpcore.metrics import prefix_sums
+from gpcore.regression import GaussianProcess
+from gpcore.sh_gp import coefficients_from_fit
+from gpcore.sh_lsq import nested_lsq_errors
+from gpcore.sh_rotation import rotate_z
+from gpcore.sphere import fibonacci_sphere, random_rotation, rotation_about_z
 
 __all__ = [
     "METHODS",
     "STATUS",
-    "prefix_sums",
-    "error_ratio_curves",
-    "relative_error",
     "geometric_lattice",
     "first_crossing",
     "SearchResult",
     "adaptive_search",
     "rotation_angles",
-    "equirect_quadrature_coefficients",
     "SHStudy",
     "run_study",
+    "rotation_study",
 ]
 
 METHODS = ("gp", "ipi", "lsq")
 #: status codes of a search: 0, 1, 2, 3
 STATUS = ("found", "below_n_min", "above_n_max", "not_searched")
-
-
-# --------------------------------------------------------------------------- Er for all L
-def prefix_sums(squares, lmax: int) -> np.ndarray:
-    """``S(L) = sum_{i < (L+1)^2} squares[i]`` for ``L = 0 .. lmax``; index axis first."""
-    q = np.asarray(squares, dtype=np.float64)
-    if q.ndim == 0 or q.shape[0] < (lmax + 1) ** 2:
-        raise ValueError(f"squares must have at least (lmax+1)^2 = {(lmax + 1) ** 2} rows, got {q.shape}")
-    ends = (np.arange(lmax + 1) + 1) ** 2 - 1
-    return np.cumsum(q[: (lmax + 1) ** 2], axis=0)[ends]
-
-
-def error_ratio_curves(estimate, reference, lmax: int | None = None) -> np.ndarray:
-    """``Er(L) = sum_{i<M_L} (c*_i - c_i)^2 / sum_{i<M_L} c_i^2`` (eq 39), ``L = 0 .. lmax``.
-
-    ``estimate`` and ``reference`` share the SH index as first axis (extra axes
-    broadcast); ``lmax`` defaults to the degree of the shorter one. A squared
-    ratio, not its square root: 0.3% means 0.003.
-    """
-    est = np.asarray(estimate, dtype=np.float64)
-    ref = np.asarray(reference, dtype=np.float64)
-    if lmax is None:
-        lmax = int(round(np.sqrt(min(est.shape[0], ref.shape[0])))) - 1
-    M = (lmax + 1) ** 2
-    num = prefix_sums((est[:M] - ref[:M]) ** 2, lmax)
-    den = prefix_sums(ref[:M] ** 2, lmax)
-    if np.any(den <= 0.0):
-        raise ValueError("reference has a zero-norm prefix; Er is undefined")
-    return num / den
-
-
-def relative_error(er_other, er_gp) -> np.ndarray:
-    """``E = |Er_other - Er_GP| / Er_GP x 100`` (eq 40), in percent."""
-    er_other, er_gp = np.asarray(er_other, float), np.asarray(er_gp, float)
-    return np.abs(er_other - er_gp) / er_gp * 100.0
 
 
 # --------------------------------------------------------------------------- the search
@@ -244,50 +205,6 @@ def rotation_angles(seed: int, count: int) -> np.ndarray:
     return np.random.default_rng(np.random.SeedSequence([int(seed), 53])).uniform(0.0, 2.0 * np.pi, int(count))
 
 
-def equirect_quadrature_coefficients(image, lmax: int, nodes: int = 2) -> np.ndarray:
-    """SH coefficients of the bilinear interpolant of an equirect map (the reference's check).
-
-    :class:`gpcore.equirect.EquirectLookup` is bilinear in ``(theta, phi)``
-    between pixel centres (and across the poles), so integrating ``f Y_lm``
-    with ``nodes`` Gauss-Legendre points per cell in ``theta`` (cells between
-    row centres plus the two polar caps, weight ``sin theta``) and in ``phi``
-    (cells between column centres) is exact up to the variation of ``Y_lm``
-    within a cell. Separable: ``Y_l^m = Lambda_l^|m|(theta) trig_m(phi)``
-    (module :mod:`gpcore.sh`), so ``c_lm = sum_k w_k Lambda(theta_k)
-    sum_j w_j f(theta_k, phi_j) trig_m(phi_j)``; cost ``O(nodes^2 H W L)``.
-    """
-    img = np.asarray(image, dtype=np.float64)
-    if img.ndim != 2 or not np.all(np.isfinite(img)):
-        raise ValueError(f"image must be a finite (H, W) array, got shape {img.shape}")
-    if isinstance(nodes, bool) or int(nodes) != nodes or nodes < 1:
-        raise ValueError(f"nodes must be a positive integer, got {nodes!r}")
-    lookup = EquirectLookup(img)
-    H, W = img.shape
-    g, gw = roots_legendre(int(nodes))
-
-    def cells(edges):
-        a, b = edges[:-1, None], edges[1:, None]
-        return (0.5 * (a + b) + 0.5 * (b - a) * g).ravel(), (0.5 * (b - a) * gw).ravel()
-
-    theta, wt = cells(np.concatenate([[0.0], (np.arange(H) + 0.5) * np.pi / H, [np.pi]]))
-    phi, wp = cells((np.arange(W + 1) + 0.5) * 2.0 * np.pi / W)
-    wt = wt * np.sin(theta)
-    m = np.arange(lmax + 1)
-    trig = np.concatenate([np.cos(np.outer(phi, m)), np.sin(np.outer(phi, m))], axis=1) * wp[:, None]
-    fourier = np.empty((len(theta), 2 * (lmax + 1)))  # [cos | sin] projections per theta node
-    rows = max(1, 2_000_000 // len(phi))
-    for s in range(0, len(theta), rows):
-        t = theta[s : s + rows]
-        d = directions_from_angles(np.repeat(t, len(phi)), np.tile(phi, len(t)))
-        fourier[s : s + rows] = lookup(d).reshape(len(t), len(phi)) @ trig
-    deg = sh.degree_of_index(lmax)
-    order = np.arange(len(deg)) - deg * deg - deg
-    lam = sh.real_sh(lmax, directions_from_angles(theta, np.zeros_like(theta)))
-    lam = lam[:, deg * deg + deg + np.abs(order)]  # Lambda_l^|m| (the m >= 0 column at phi = 0)
-    col = np.where(order >= 0, np.abs(order), lmax + 1 + np.abs(order))
-    return np.einsum("k,ki,ki->i", wt, lam, fourier[:, col])
-
-
 # --------------------------------------------------------------------------- the study
 @dataclass
 class SHStudy:
@@ -412,3 +329,14 @@ def run_study(study: SHStudy, n_min: int, n_max: int, tolerance: float, targets,
         "timing_s": timings[:, 2].astype(float),
         "jitter": np.array([study.jitter.get(int(n), np.nan) for n in lattice[res.evaluated]]),
     }
+
+
+# --------------------------------------------------------------------------- the rotation check
+def rotation_study(kernel, noise_ratio, lookup, n, lmax_list, count, seed) -> list[dict]:
+    """The fast-rotation check of the report: GP fit of ``lookup`` at ``n`` Fibonacci points,
+    ``count`` uniformly random rotations (``SeedSequence([seed, 35, i])``), then
+    :func:`gpcore.sh_rotation.fast_rotation_check`."""
+    X = fibonacci_sphere(int(n))
+    gp = GaussianProcess(kernel, noise_ratio, mean="sample").fit(X, lookup(X))
+    rotations = [random_rotation(np.random.SeedSequence([int(seed), 35, i])) for i in range(int(count))]
+    return sh_rotation.fast_rotation_check(gp, rotations, lmax_list)

@@ -1,7 +1,7 @@
 """Tables, figures and claims of the SH study (Section 5.3).
 
 Builders for the report outputs from the arrays of
-:func:`gpcore.sh_study.run_study`: Figure 6 (table, markdown, plot), the
+:func:`gpstudy.sh_study.run_study`: Figure 6 (table, markdown, plot), the
 samples-needed table, the reference's own error and the Section 5.3 claims.
 """
 
@@ -10,7 +10,8 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from .sh_study import METHODS, STATUS, error_ratio_curves, relative_error
+from gpcore.metrics import error_ratio_curves, relative_error
+from gpstudy.sh_study import METHODS, STATUS
 
 __all__ = [
     "figure6_table",

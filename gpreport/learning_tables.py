@@ -1,10 +1,10 @@
 """Tables of the learning study: Table 2, its per-scene version, eq 36 and Table 3.
 
-Input: the learner's records (:func:`gpcore.learning.learn`, one JSON per
+Input: the learner's records (:func:`gpstudy.learning.learn`, one JSON per
 ``(kernel, N)``), read and validated by :func:`read_learning_results`.
 
 Averages. Each learned parameter is averaged over the datasets for which it is
-*not* flagged (:func:`gpcore.learning.parameter_flags`: not on a search bound,
+*not* flagged (:func:`gpstudy.learning.parameter_flags`: not on a search bound,
 objective not flat along it, not a white-noise MLE optimum, converged); the
 count of flagged datasets is carried beside it (and which bound in the CSV),
 and the mean over all datasets is kept in the CSV for comparison. A cell whose
@@ -26,7 +26,7 @@ Table 3 (:func:`recommend`), the rule written down:
   ``rmse_tolerance`` and whose median likelihood penalty ``(ln p_opt -
   ln p(ls)) / N`` (nats per sample) is at most ``ll_tolerance``, at *every* N;
   ``RMSE(ls)``/``ln p(ls)`` are optimised over the noise ratio at fixed ``ls``
-  (:func:`gpcore.learning.support_profile`), the optima are the learned ones.
+  (:func:`gpstudy.learning.support_profile`), the optima are the learned ones.
   Noise ratio = mean over N, datasets and both criteria of the best noise
   ratio at that support.
 """
@@ -39,9 +39,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from gpcore.kernels import KERNEL_NAMES
+from gpstudy.learning import check_records, parameter_flags
+
 from .claims import verdict
-from .kernels import KERNEL_NAMES
-from .learning import check_records, parameter_flags
 
 __all__ = [
     "read_learning_results",
@@ -252,7 +253,7 @@ def eq36_fits(t2: pd.DataFrame, paper: pd.DataFrame) -> pd.DataFrame:
 def support_penalties(profile: dict, df: pd.DataFrame, kernel: str) -> pd.DataFrame:
     """Per (support, dataset): RMSE and likelihood penalties at fixed support against the learned optima.
 
-    ``profile``: a :func:`gpcore.learning.support_profile` result for one N with
+    ``profile``: a :func:`gpstudy.learning.support_profile` result for one N with
     ``scenes``/``rs`` labels and ``n``. A dataset whose learned optimum is no
     valid reference for a criterion (white-noise MLE, unconverged, flat in both
     parameters) is left out of that criterion's penalty (NaN); an optimum on a

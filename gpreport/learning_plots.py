@@ -1,6 +1,6 @@
 """Figures of the learning study: eq 36 fit, Table 3 support penalties, Figure 4 contours, Figure 5 images.
 
-Plain matplotlib (Agg); each function returns a Figure for :func:`gpcore.io.save_figure`.
+Plain matplotlib (Agg); each function returns a Figure for :func:`gpstudy.io.save_figure`.
 """
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.ticker import LogFormatterSciNotation, NullFormatter  # noqa: E402
 
-from .sphere import angles_from_directions  # noqa: E402
+from gpcore.sphere import angles_from_directions  # noqa: E402
 
 __all__ = ["eq36_figure", "support_figure", "figure4_figure", "figure5_figure", "tonemap"]
 

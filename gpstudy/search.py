@@ -1,6 +1,6 @@
 """Many bounded pattern searches that share every evaluation, on one nested lattice.
 
-The learner of :mod:`gpcore.learning` minimises one objective per (dataset,
+The learner of :mod:`gpstudy.learning` minimises one objective per (dataset,
 criterion) -- dozens of them -- over the same box, and evaluating *one* point
 gives the objective of *every* dataset at once (one factorisation of ``K +
 sn'^2 I`` serves them all). This module is the generic part: it knows nothing
@@ -178,13 +178,13 @@ def lattice_search(evaluate, lattice: Lattice, groups, columns, *, ftol=1e-10, m
         (both corners on the diagonal through the separable vertex) -- a better point there means
         the compass stopped across a tilted valley, and the search resumes from
         it -- then end with off-lattice steps to the minima of two local models
-        (:func:`gpcore.polish.polish_searches`; ``polished`` when one improved). Their result
+        (:func:`gpstudy.polish.polish_searches`; ``polished`` when one improved). Their result
         ``index`` is then a tuple of floats, while the bound flags and the
         stencil refer to the last lattice centre.
     model_start : bool
         After the coarse grid, move each search to the lattice point (step
         ``H / 4`` of the coarse step ``H``) nearest to the minimum of its
-        coarse-grid model (:func:`gpcore.polish.start_from_models`) and start polling at ``H / 4``:
+        coarse-grid model (:func:`gpstudy.polish.start_from_models`) and start polling at ``H / 4``:
         one level fewer (N = 2000, MLE: 7-20 % fewer factorisations for ks, kp0,
         kp1; kgd, whose coarse models are poorer, 7 % more).
     polish_atol : float

@@ -1,6 +1,6 @@
 """Local models of a lattice search's final stencil: the model start and the polish.
 
-Helpers of :func:`gpcore.search.lattice_search`. Coordinates are in units of a
+Helpers of :func:`gpstudy.search.lattice_search`. Coordinates are in units of a
 lattice step ``h`` around a centre ``c``; ``f(s, q)`` is search ``s``'s
 memoised objective at lattice point ``q`` (``KeyError`` when not evaluated).
 """
@@ -8,6 +8,7 @@ memoised objective at lattice point ``q`` (``KeyError`` when not evaluated).
 from __future__ import annotations
 
 import numpy as np
+
 
 def polish_searches(run, f, lattice, groups, polish, centres, results, ftols, final_step, atol):
     """Off-lattice steps to the minima of two local models of the final stencil; the best point wins.

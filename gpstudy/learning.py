@@ -2,14 +2,14 @@
 
 :func:`learn` runs one bounded pattern search per (dataset, criterion) in
 ``(ln v, ln sn')`` (``v`` = ``ls`` or ``sg``) on a shared nested lattice
-(:mod:`gpcore.search`): a coarse grid evaluated for everyone, then compass
+(:mod:`gpstudy.search`): a coarse grid evaluated for everyone, then compass
 polls whose union is de-duplicated and evaluated once per round, everything
 memoised. One evaluation is one guarded Cholesky of ``K(v) + sn'^2 I`` that
 gives the objectives of *all* datasets of the ``(kernel, N)`` and both criteria
-(:class:`gpcore.batch.SharedEvaluator`). Bounds: ``kernel.bounds`` for ``v``,
+(:class:`gpstudy.evaluator.SharedEvaluator`). Bounds: ``kernel.bounds`` for ``v``,
 ``learning.noise_ratio_bounds`` for ``sn'``. MLE searches start from their
 coarse-grid model's minimum one level finer (``model_start``) and end with a polish
-(:mod:`gpcore.search`): a completion stencil, then the best of the minima of a
+(:mod:`gpstudy.search`): a completion stencil, then the best of the minima of a
 quadratic and of an axis-polynomial model of it (the likelihood is sharply
 peaked, its curvature grows with N, and it is skewed along ``ln v``); RMSE searches may stop one level coarser
 (``levels`` per criterion): the RMSE is flat near its optimum (at N = 4000,
@@ -54,10 +54,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import kernels as _kernels
-from .batch import SharedEvaluator
-from .likelihood import profiled_log_likelihood_from_factor
-from .linalg import CholeskyError, guarded_cholesky
+from gpcore import kernels as _kernels
+from gpcore.likelihood import profiled_log_likelihood_from_factor
+from gpcore.linalg import CholeskyError, guarded_cholesky
+
+from .evaluator import SharedEvaluator
 from .search import Lattice, lattice_search
 
 __all__ = [

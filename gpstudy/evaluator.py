@@ -32,13 +32,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import kernels as _kernels
-from .equirect import EquirectLookup, pixel_directions, pixel_solid_angles
-from .likelihood import profiled_log_likelihood_from_whitened
-from .linalg import CholeskyError, ShiftedTridiagonal, guarded_cholesky
-from .metrics import rmse as _rmse
-from .regression import check_mean, whitened_residuals
-from .sphere import check_unit_vectors, chordal_distances, fibonacci_sphere
+from gpcore import kernels as _kernels
+from gpcore.equirect import EquirectLookup, pixel_directions, pixel_solid_angles
+from gpcore.likelihood import profiled_log_likelihood_from_whitened
+from gpcore.linalg import CholeskyError, ShiftedTridiagonal, guarded_cholesky
+from gpcore.metrics import rmse as _rmse
+from gpcore.regression import check_mean, whitened_residuals
+from gpcore.sphere import check_unit_vectors, chordal_distances, fibonacci_sphere
 
 __all__ = ["Datasets", "eval_grid", "load_sample_sets", "PointValues", "SharedEvaluator"]
 

@@ -1,0 +1,11 @@
+"""gpreport: tables, figures and claims, next to the paper's published values.
+
+Reads the studies' results (:mod:`gpstudy`) and the paper's numbers
+(``reports/paper_values/*.csv``), and builds what ``reports/`` holds. Nothing
+here computes a GP: that is :mod:`gpcore`, driven by :mod:`gpstudy`.
+
+- :mod:`gpreport.claims`          the claims manifest: one row builder, verdicts, Markdown
+- :mod:`gpreport.learning_tables` Table 2, its per-scene form, eq 36, Table 3, Figure 5 summary, learning claims
+- :mod:`gpreport.learning_plots`  eq 36, the Table 3 support rule, Figures 4 and 5
+- :mod:`gpreport.sh_tables`       Figure 6, sample counts, reference error, Section 5.3 claims
+"""
