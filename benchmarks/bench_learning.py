@@ -36,7 +36,8 @@ from threadpoolctl import threadpool_limits
 
 from gpcore import kernels, sphere
 from gpcore.likelihood import profiled_log_likelihood
-from gpstudy.evaluator import Datasets, SharedEvaluator, load_sample_sets
+from gpstudy.datasets import Datasets, load_sample_sets
+from gpstudy.evaluator import SharedEvaluator
 from gpstudy.learning import learn
 
 SCENES = ["arch", "sun_sky", "overcast", "studio", "window_room", "warehouse_lamps", "night_city", "forest_canopy"]

@@ -26,7 +26,7 @@ Table 3 (:func:`recommend`), the rule written down:
   ``rmse_tolerance`` and whose median likelihood penalty ``(ln p_opt -
   ln p(ls)) / N`` (nats per sample) is at most ``ll_tolerance``, at *every* N;
   ``RMSE(ls)``/``ln p(ls)`` are optimised over the noise ratio at fixed ``ls``
-  (:func:`gpstudy.learning.support_profile`), the optima are the learned ones.
+  (:func:`gpstudy.grids.support_profile`), the optima are the learned ones.
   Noise ratio = mean over N, datasets and both criteria of the best noise
   ratio at that support.
 """
@@ -253,7 +253,7 @@ def eq36_fits(t2: pd.DataFrame, paper: pd.DataFrame) -> pd.DataFrame:
 def support_penalties(profile: dict, df: pd.DataFrame, kernel: str) -> pd.DataFrame:
     """Per (support, dataset): RMSE and likelihood penalties at fixed support against the learned optima.
 
-    ``profile``: a :func:`gpstudy.learning.support_profile` result for one N with
+    ``profile``: a :func:`gpstudy.grids.support_profile` result for one N with
     ``scenes``/``rs`` labels and ``n``. A dataset whose learned optimum is no
     valid reference for a criterion (white-noise MLE, unconverged, flat in both
     parameters) is left out of that criterion's penalty (NaN); an optimum on a

@@ -38,9 +38,8 @@ true for any bound hit, flat objective, white-noise MLE or unconverged search;
 ``flagged_value``/``flagged_noise_ratio`` say which learned parameter must not
 enter an average (:func:`parameter_flags`): tables must not average those silently.
 
-:func:`grid_evaluate` (Figure 4) and :func:`support_profile` (the Table 3 rule
-for kp0/kp1: the best noise ratio and objective at fixed supports) evaluate
-product grids with the same evaluator.
+Product grids with the same evaluator (Figure 4, the Table 3 support rule) are
+in :mod:`gpstudy.grids`.
 
 Workflow note: all scenes and rotations of a ``(kernel, N)`` are learned in one
 job, so that job reruns when *any* scene changes -- the price of sharing the
@@ -67,10 +66,6 @@ __all__ = [
     "learn",
     "RECORD_FIELDS",
     "check_records",
-    "grid_evaluate",
-    "support_profile",
-    "parabolic_minimum",
-    "grid_around",
     "parameter_flags",
 ]
 
@@ -293,110 +288,3 @@ def check_records(records, source="results") -> list:
         if rec["criterion"] == "rmse" and not _is_finite_number(rec.get("rmse")):
             raise ValueError(f"{where}: an RMSE record needs a finite 'rmse', got {rec.get('rmse')!r}")
     return records
-
-
-# ------------------------------------------------------------------ grids (Figure 4, Table 3)
-def grid_evaluate(evaluator: SharedEvaluator, values, noise_ratios, with_rmse=True, progress=None) -> dict:
-    """Every dataset's objectives on the product grid ``values x noise_ratios``.
-
-    Returns ``v (a,), noise_ratio (b,)``, ``ll (a, b, D)`` (eq 25) and, with
-    ``with_rmse``, ``rmse``/``rmse_sa (a, b, D)``; ``relative_jitter (a, b)``.
-    One ``K(v)`` and one cross-kernel pass per value of ``values``;
-    ``progress(i, a)`` is called after row ``i`` of ``a``.
-    """
-    v = np.asarray(values, dtype=np.float64).ravel()
-    s = np.asarray(noise_ratios, dtype=np.float64).ravel()
-    if v.size == 0 or s.size == 0:
-        raise ValueError("values and noise_ratios must be non-empty")
-    D = evaluator.data.targets.shape[1]
-    out = {"v": v, "noise_ratio": s, "ll": np.empty((v.size, s.size, D)),
-           "relative_jitter": np.empty((v.size, s.size))}
-    if with_rmse:
-        out["rmse"] = np.empty((v.size, s.size, D))
-        out["rmse_sa"] = np.empty((v.size, s.size, D))
-    for i, vi in enumerate(v):
-        row = evaluator.evaluate([(vi, sj) for sj in s], [with_rmse] * s.size)
-        for j, pv in enumerate(row):
-            out["ll"][i, j] = pv.ll
-            out["relative_jitter"][i, j] = pv.relative_jitter
-            if with_rmse:
-                out["rmse"][i, j], out["rmse_sa"][i, j] = pv.rmse, pv.rmse_sa
-        if progress is not None:
-            progress(i + 1, v.size)
-    return out
-
-
-def parabolic_minimum(x, y):
-    """Vertex of the parabola through the smallest ``y`` and its two neighbours (equal spacing).
-
-    ``x`` (m,), ``y`` (m, ...) minimised along axis 0. Returns ``(x_min, y_min)``
-    with the vertex kept within half a step of the best sample and ``y_min`` no
-    larger than the best sample; at an end of ``x`` the best sample itself.
-    """
-    x = np.asarray(x, dtype=np.float64)
-    y = np.asarray(y, dtype=np.float64)
-    i = np.argmin(y, axis=0)
-    yb = np.take_along_axis(y, i[None], 0)[0]
-    h = x[1] - x[0] if len(x) > 1 else 0.0
-    inner = (i > 0) & (i < len(x) - 1)
-    j = np.clip(i, 1, max(1, len(x) - 2))
-    if len(x) < 3:
-        return x[i], yb
-    ym = np.take_along_axis(y, (j - 1)[None], 0)[0]
-    yp = np.take_along_axis(y, (j + 1)[None], 0)[0]
-    curv = ym - 2 * yb + yp
-    with np.errstate(divide="ignore", invalid="ignore"):
-        delta = np.where(inner & (curv > 0), 0.5 * (ym - yp) / curv, 0.0)
-    delta = np.clip(delta, -0.5, 0.5)
-    ymin = np.minimum(yb, yb - 0.25 * (ym - yp) * delta)
-    return x[i] + delta * h, np.where(inner, ymin, yb)
-
-
-def support_profile(evaluator: SharedEvaluator, supports, noise_ratios, criteria=CRITERIA) -> dict:
-    """Best noise ratio and objective of every dataset at each fixed support (Table 3 rule).
-
-    For each ``v`` of ``supports`` the objectives are evaluated on the
-    log-spaced ``noise_ratios`` grid (:func:`grid_evaluate`) and the optimum
-    over ``ln sn'`` is refined by a parabola through the best grid point and
-    its neighbours (:func:`parabolic_minimum`). Returns per criterion ``c``:
-    ``{c}_noise_ratio`` and ``{c}_best`` of shape ``(len(supports), D)`` (eq 25
-    for ``mle``, maximised; plain RMSE for ``rmse``), plus the raw grid.
-    """
-    s = np.asarray(noise_ratios, dtype=np.float64)
-    lns = np.log(s)
-    if s.size >= 3 and not np.allclose(np.diff(lns), lns[1] - lns[0], rtol=1e-9, atol=0):
-        raise ValueError("noise_ratios must be log-spaced (equal steps in ln) for the parabolic refinement")
-    grid = grid_evaluate(evaluator, supports, s, with_rmse="rmse" in criteria)
-    out = dict(grid)
-    for c in criteria:
-        y = -grid["ll"] if c == "mle" else grid["rmse"]  # (a, b, D): minimise over axis 1
-        x_min, y_min = parabolic_minimum(lns, np.moveaxis(y, 1, 0))
-        out[f"{c}_noise_ratio"] = np.exp(x_min)
-        out[f"{c}_best"] = -y_min if c == "mle" else y_min
-    return out
-
-
-def grid_around(records, bounds, num: int, margin: float = 2.0):
-    """Axes ``(values, noise_ratios)`` for a contour plot (Figure 4): ``num`` log-spaced points plus the optima.
-
-    Each axis spans the optima of ``records`` (learning records of one
-    dataset, e.g. its MLE and RMSE optima) widened by ``margin`` in ``ln`` on
-    both sides, shifted inside ``bounds`` when it crosses one (and cut to them
-    if wider) (``{param: (lo, hi), "noise_ratio":
-    (lo, hi)}`` as in a learning result's ``meta``).
-    """
-    if not records or num < 2:
-        raise ValueError("need at least one record and num >= 2")
-    param = records[0]["param"]
-    axes = []
-    for axis, key in ((param, "value"), ("noise_ratio", "noise_ratio")):
-        x = np.log([r[key] for r in records])
-        lo, hi = np.log(bounds[axis])
-        width = min(hi - lo, x.max() - x.min() + 2 * margin)
-        a = min(max(lo, x.min() - margin), hi - width)  # clipped at one bound: widen towards the other
-        t = np.linspace(a, a + width, int(num))
-        # the optima themselves are grid lines: a narrow ridge through one (kp0 on arch at N = 4000:
-        # +3.5 nats within +-2 % of ls) would fall between log-spaced lines and vanish from the contours
-        t = np.unique(np.concatenate([t, np.clip(x, a, a + width)]))
-        axes.append(np.exp(t))
-    return axes[0], axes[1]

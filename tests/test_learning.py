@@ -17,15 +17,10 @@ from gpcore.equirect import EquirectLookup, pixel_directions
 from gpcore.likelihood import profiled_log_likelihood
 from gpcore.metrics import rmse
 from gpcore.regression import GaussianProcess
-from gpstudy.evaluator import Datasets, SharedEvaluator, eval_grid, load_sample_sets
-from gpstudy.learning import (
-    check_records,
-    grid_evaluate,
-    learn,
-    parabolic_minimum,
-    parameter_flags,
-    support_profile,
-)
+from gpstudy.datasets import Datasets, eval_grid, load_sample_sets
+from gpstudy.evaluator import SharedEvaluator
+from gpstudy.grids import grid_evaluate, parabolic_minimum, support_profile
+from gpstudy.learning import check_records, learn, parameter_flags
 from gpstudy.search import Lattice, lattice_search
 
 
@@ -452,7 +447,7 @@ def test_polish_follows_a_tilted_valley_with_the_cross_term():
 
 
 def test_figure4_axes_hold_both_optima_inside_the_bounds():
-    from gpstudy.learning import grid_around
+    from gpstudy.grids import grid_around
 
     recs = [{"param": "ls", "value": 1.0637, "noise_ratio": 1e-3}, {"param": "ls", "value": 0.21, "noise_ratio": 0.09}]
     bounds = {"ls": (0.02, 4.0), "noise_ratio": (1e-3, 3.0)}

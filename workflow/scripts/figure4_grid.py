@@ -5,9 +5,10 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 
 from data_synth.exr import read_values
-from gpstudy.evaluator import SharedEvaluator, load_sample_sets
+from gpstudy.datasets import load_sample_sets
+from gpstudy.evaluator import SharedEvaluator
 from gpstudy.io import atomic_savez, script_logging
-from gpstudy.learning import grid_around, grid_evaluate
+from gpstudy.grids import grid_around, grid_evaluate
 
 log = script_logging(snakemake)
 p, kernel = snakemake.params, snakemake.wildcards.kernel

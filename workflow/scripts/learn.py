@@ -5,7 +5,8 @@ One factorisation per hyperparameter point serves all datasets (gpstudy.learning
 from threadpoolctl import threadpool_limits
 
 from data_synth.exr import read_values
-from gpstudy.evaluator import SharedEvaluator, load_sample_sets
+from gpstudy.datasets import load_sample_sets
+from gpstudy.evaluator import SharedEvaluator
 from gpstudy.io import atomic_savez, atomic_write_json, provenance, script_logging
 from gpstudy.learning import learn
 

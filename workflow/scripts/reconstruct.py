@@ -5,7 +5,8 @@ import json
 from threadpoolctl import threadpool_limits
 
 from data_synth.exr import read_values
-from gpstudy.evaluator import SharedEvaluator, load_sample_sets
+from gpstudy.datasets import load_sample_sets
+from gpstudy.evaluator import SharedEvaluator
 from gpstudy.io import atomic_write_json, provenance, script_logging
 
 log = script_logging(snakemake)
