@@ -53,7 +53,7 @@ __all__ = [
     "STATUS",
     "geometric_lattice",
     "first_crossing",
-    "SearchResult",
+    "SampleCounts",
     "adaptive_search",
     "rotation_angles",
     "SHStudy",
@@ -99,7 +99,7 @@ def first_crossing(values, targets) -> np.ndarray:
 
 
 @dataclass
-class SearchResult:
+class SampleCounts:
     """Outcome of :func:`adaptive_search` for every combination ``(..., target)``.
 
     ``index`` is the lattice index found (``-1`` when not reached), ``status``
@@ -128,7 +128,7 @@ class SearchResult:
         return self.values[pos[0]]
 
 
-def adaptive_search(evaluate, lattice, targets, active=None, known=None, log=None) -> SearchResult:
+def adaptive_search(evaluate, lattice, targets, active=None, known=None, log=None) -> SampleCounts:
     """First lattice point where ``evaluate(n) <= target``, for every entry and target.
 
     ``evaluate(n)`` returns an array (same shape for every ``n``), assumed to
@@ -193,7 +193,7 @@ def adaptive_search(evaluate, lattice, targets, active=None, known=None, log=Non
     # evaluated points above the answer that miss the target again
     above = ks[(slice(None),) + (None,) * index.ndim] > index
     recross = np.sum(above & ~ok & reached & active, axis=0)
-    return SearchResult(
+    return SampleCounts(
         lattice=lattice, targets=targets, index=index, status=status,
         evaluated=np.array(order), values=np.stack([cache[k] for k in order]), recrossings=recross,
     )
