@@ -8,15 +8,17 @@
 configfile: "config.yaml"
 
 
+# Every stage, explicitly and in dependency order: common.smk first (config checks, file names,
+# resource helpers); regression.smk uses learning.smk's LEARN and LEARN_KERNELS; report.smk
+# merges the claims of spectral.smk, learning.smk and sh_study.smk.
 include: "workflow/rules/common.smk"
 include: "workflow/rules/scenes.smk"
 include: "workflow/rules/sampling.smk"
-
-
-for _stage in ("spectral", "learning", "regression", "sh_study", "report"):
-    if os.path.exists(os.path.join(workflow.basedir, "workflow", "rules", f"{_stage}.smk")):
-
-        include: f"workflow/rules/{_stage}.smk"
+include: "workflow/rules/spectral.smk"
+include: "workflow/rules/learning.smk"
+include: "workflow/rules/regression.smk"
+include: "workflow/rules/sh_study.smk"
+include: "workflow/rules/report.smk"
 
 
 rule all:

@@ -1,6 +1,5 @@
 # Shared set-up: config validation (defaults filled in), scene specs, target list.
 import hashlib
-from pathlib import Path
 import os
 
 from snakemake.utils import min_version, validate

@@ -3,13 +3,9 @@
 # provenance of the run. Each stage writes its own reports/claims_<stage>.csv.
 
 CLAIM_FRAGMENTS = [
-    f
-    for stage, f in (
-        ("spectral", "reports/claims_spectral.csv"),
-        ("learning", "reports/claims_learning.csv"),
-        ("sh_study", "reports/claims_sh.csv"),
-    )
-    if stage in {r.name.removesuffix(".smk") for r in Path(workflow.basedir, "workflow", "rules").glob("*.smk")}
+    "reports/claims_spectral.csv",  # spectral.smk, rule figure3
+    "reports/claims_learning.csv",  # learning.smk
+    "reports/claims_sh.csv",  # sh_study.smk
 ]
 
 
