@@ -52,7 +52,7 @@ sh_study:
   n_tolerance: 0.02
   lsq_regularization: 1.0e-4
   table_degrees: [10, 30, 50]
-  rotation_check: {lmax: [10, 30, 50], n: 2000, rotations: 10}
+  rotation_check: {scene: arch, lmax: [10, 30, 50], n: 2000, rotations: 10}
 
 # Spectral analysis (Section 4.1, Figures 1 and 3): kernels as in the paper's figures.
 spectral:

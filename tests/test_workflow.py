@@ -72,6 +72,7 @@ def test_changing_one_scene_reruns_only_that_scene(smoke_dir, tmp_path):
         ({"scenes": {"x": {"kind": "studio", "params": {"no_such": 1}}}}, "scenes.x.params"),
         ({"scenes": {"x": {"path": "/nonexistent/map.exr"}}}, "scenes.x.path"),
         ({"learning": {"noise_ratio_bounds": [1.0, 0.1]}}, "learning.noise_ratio_bounds"),
+        ({"sh_study": {"rotation_check": {"scene": "nowhere"}}}, "sh_study.rotation_check.scene"),
     ],
 )
 def test_bad_config_fails_at_start_naming_the_key(tmp_path, patch, key):
@@ -84,6 +85,31 @@ def test_bad_config_fails_at_start_naming_the_key(tmp_path, patch, key):
     assert res.returncode != 0
     assert key in res.stdout + res.stderr
     assert not (tmp_path / "resources").exists()
+
+
+@pytest.mark.parametrize(
+    "scenes, asked, expected",
+    [
+        (None, "studio", "studio"),  # the configured scene
+        (None, None, "arch"),  # null: arch if configured
+        (["sun_sky", "studio"], None, "sun_sky"),  # else the first scene of the config file
+    ],
+)
+def test_rotation_check_uses_the_configured_scene(tmp_path, scenes, asked, expected):
+    cfg = yaml.safe_load((ROOT / "config.smoke.yaml").read_text())
+    if scenes is not None:
+        cfg["scenes"] = {s: cfg["scenes"][s] for s in scenes}
+        cfg["learning"]["figure4"]["scene"] = cfg["regression"]["scene"] = None
+    cfg["sh_study"]["rotation_check"]["scene"] = asked
+    path = tmp_path / "c.yaml"
+    path.write_text(yaml.safe_dump(cfg, sort_keys=False))
+    dry = _run(["--configfile", str(path), "--cores", "1", "--dry-run", "--directory", str(tmp_path),
+                "reports/rotation.csv"], tmp_path)
+    text = dry.stdout + dry.stderr
+    assert dry.returncode == 0, text[-3000:]
+    assert f"resources/scenes/{expected}.exr" in text and f"scene={expected}" in text
+    for other in set(cfg["scenes"]) - {expected}:
+        assert f"scene={other}" not in text
 
 
 def test_user_exr_flows_like_a_procedural_scene(tmp_path):

@@ -43,16 +43,16 @@ def _check_config(cfg):
                     f"scenes.{name}.params: unknown parameter(s) {unknown} for kind {spec['kind']!r}; "
                     f"known: {sorted(default_params(spec['kind']))}"
                 )
-    for keyname, sub in (("learning.figure4", cfg["learning"]["figure4"]), ("regression", cfg["regression"])):
-        # null means: arch if configured (the paper's Figures 4 and 5), else the first scene; the largest N
-        if sub.get("scene") is None:
-            sub["scene"] = "arch" if "arch" in cfg["scenes"] else next(iter(cfg["scenes"]))
-        if sub.get("n") is None:
-            sub["n"] = max(cfg["sampling"]["n"])
-        if sub["n"] not in cfg["sampling"]["n"]:
-            errors.append(f"{keyname}.n: {sub['n']} is not one of sampling.n {cfg['sampling']['n']}")
-        if sub.get("scene") is not None and sub["scene"] not in cfg["scenes"]:
-            errors.append(f"{keyname}.scene: {sub['scene']!r} is not a configured scene")
+    # the sections that show one scene (and, but for the rotation check, one of the sampled N)
+    shown = {
+        "learning.figure4": cfg["learning"]["figure4"],
+        "regression": cfg["regression"],
+        "sh_study.rotation_check": cfg["sh_study"]["rotation_check"],
+    }
+    for keyname, sub in shown.items():
+        _resolve_scene(cfg, keyname, sub, errors)
+    for keyname in ("learning.figure4", "regression"):
+        _resolve_n(cfg, keyname, shown[keyname], errors)
     lo, hi = cfg["learning"]["noise_ratio_bounds"]
     if not lo < hi:
         errors.append(f"learning.noise_ratio_bounds: lower {lo} must be below upper {hi}")
@@ -61,6 +61,22 @@ def _check_config(cfg):
         errors.append(f"sh_study.n_min ({sh['n_min']}) must be below sh_study.n_max ({sh['n_max']})")
     if errors:
         raise ValueError("invalid configuration:\n  " + "\n  ".join(errors))
+
+
+def _resolve_scene(cfg, keyname, sub, errors):
+    """``sub["scene"]``: null means arch if configured (the paper's Figures 4 and 5), else the first scene."""
+    if sub.get("scene") is None:
+        sub["scene"] = "arch" if "arch" in cfg["scenes"] else next(iter(cfg["scenes"]))
+    if sub["scene"] not in cfg["scenes"]:
+        errors.append(f"{keyname}.scene: {sub['scene']!r} is not a configured scene")
+
+
+def _resolve_n(cfg, keyname, sub, errors):
+    """``sub["n"]``: null means the largest N; it must be one of sampling.n (its sample files exist)."""
+    if sub.get("n") is None:
+        sub["n"] = max(cfg["sampling"]["n"])
+    if sub["n"] not in cfg["sampling"]["n"]:
+        errors.append(f"{keyname}.n: {sub['n']} is not one of sampling.n {cfg['sampling']['n']}")
 
 
 _check_config(config)

@@ -11,6 +11,7 @@ _SH_BASE = {k: config[k] for k in ("seed", "scenes", "resolution", "value")}
 SH_REF_CONFIG = {**_SH_BASE, "sh_study": {k: SH[k] for k in ("lmax", "reference_samples")}}
 SH_SEARCH = {k: v for k, v in SH.items() if k != "rotation_check"}
 SH_SEARCH_CONFIG = {**_SH_BASE, "sh_study": SH_SEARCH}
+ROTATION_CHECK = SH["rotation_check"]
 
 
 # The reference of every scene in one job: the SH basis at the 1.5e6 QMC points is the
@@ -129,13 +130,13 @@ rule sh_reference_error:
 
 rule rotation:
     input:
-        f"resources/scenes/{SCENES[0]}.exr",
+        f"resources/scenes/{ROTATION_CHECK['scene']}.exr",
     output:
         csv="reports/rotation.csv",
         md=report("reports/rotation.md", caption="../report/rotation.rst", category="SH study"),
     params:
         sh=SH,
-        scene=SCENES[0],
+        scene=ROTATION_CHECK["scene"],
         seed=config["seed"],
         value=config["value"],
     log:

@@ -233,6 +233,7 @@ properties:
         default: {}
         description: Fast rotation (eq 35) versus a reference rotation of the coefficients.
         properties:
+          scene: {type: [string, "null"], default: null, description: "Scene whose GP coefficients are rotated (null - arch if configured, else the first scene)."}
           lmax: {type: array, items: {type: integer, minimum: 1}, default: [10, 30, 50], description: "Degrees checked."}
           n: {type: integer, minimum: 1, default: 2000, description: "Sample count."}
           rotations: {type: integer, minimum: 1, default: 10, description: "Random rotations timed."}
