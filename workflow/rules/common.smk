@@ -1,4 +1,5 @@
-# Shared set-up: config validation (defaults filled in), scene specs, target list.
+# Shared set-up: config validation (defaults filled in), scene specs, resource formulas,
+# target list.
 import hashlib
 import os
 
@@ -98,12 +99,12 @@ wildcard_constraints:
     r=r"\d+",
 
 
-def scene_spec(scene):
-    """The scene's config entry with its texture seed resolved (canonical key order)."""
-    spec = dict(config["scenes"][scene])
+def scene_spec(wildcards):
+    """The job's scene's config entry with its texture seed resolved (canonical key order)."""
+    spec = dict(config["scenes"][wildcards.scene])
     if "kind" in spec:
         spec.setdefault("params", {})
-        spec.setdefault("seed", scene_seed(scene))
+        spec.setdefault("seed", scene_seed(wildcards.scene))
     return canonical(spec)
 
 
@@ -131,15 +132,60 @@ def sample_scenes():
     return [s for s in SCENES for r in ROTATIONS]
 
 
+def largest_n_first(wildcards):
+    """Job priority N: the cost grows ~N^3, so no big job should start last."""
+    return int(wildcards.n)
+
+
+# ---- resources: memory in MB and runtime in minutes of the costly jobs. Each runtime is an
+# estimate at N = REFERENCE_N scaled by N^3 (factorisations) or N (prediction).
+
+REFERENCE_N = 4000
+RECONSTRUCT_CACHE_BYTES = 1e9  # the reconstruct job's cache of cross distances (SharedEvaluator)
+
+
 def _pixels(res):
     return res["width"] * res["height"]
 
 
+def _mem_mb(nbytes):
+    """``nbytes`` of arrays in MB plus 800 MB for the interpreter and libraries."""
+    return int(nbytes / 1e6) + 800
+
+
+def _runtime(minutes):
+    """The estimate ``minutes`` plus 5, at least 10."""
+    return max(10, int(minutes) + 5)
+
+
 def learn_mem_mb(wildcards):
-    """Cached cross distances (8 P n per rotation) + a few n x n matrices + headroom."""
+    """Cached cross distances (8 P n bytes per rotation) + six n x n matrices."""
     n = int(wildcards.n)
-    return int((8 * _pixels(config["learning"]["eval_resolution"]) * n * len(ROTATIONS) + 6 * 8 * n * n) / 1e6) + 800
+    return _mem_mb(8 * _pixels(config["learning"]["eval_resolution"]) * n * len(ROTATIONS) + 6 * 8 * n * n)
 
 
 def learn_runtime(wildcards):
-    return max(10, int(60 * (int(wildcards.n) / 4000) ** 3) + 5)
+    """An hour at N = REFERENCE_N, ~N^3."""
+    return _runtime(60 * (int(wildcards.n) / REFERENCE_N) ** 3)
+
+
+def figure4_grid_mem_mb(wildcards):
+    """Cross distances of one dataset (8 P n bytes) + four n x n matrices, at learning.figure4.n."""
+    n = config["learning"]["figure4"]["n"]
+    return _mem_mb(8 * _pixels(config["learning"]["eval_resolution"]) * n + 4 * 8 * n**2)
+
+
+def figure4_grid_runtime(wildcards):
+    """3 minutes per point of the grid x grid at N = REFERENCE_N, ~N^3."""
+    f4 = config["learning"]["figure4"]
+    return _runtime(3 * f4["grid"] ** 2 * (f4["n"] / REFERENCE_N) ** 3)
+
+
+def reconstruct_mem_mb(wildcards):
+    """The cross-distance cache + six n x n matrices."""
+    return _mem_mb(RECONSTRUCT_CACHE_BYTES + 6 * 8 * int(wildcards.n) ** 2)
+
+
+def reconstruct_runtime(wildcards):
+    """20 minutes at N = REFERENCE_N, ~N."""
+    return _runtime(20 * int(wildcards.n) / REFERENCE_N)

@@ -29,7 +29,7 @@ rule learn:
         "logs/learn/{kernel}_N{n}.log",
     benchmark:
         "results/benchmarks/learn/{kernel}_N{n}.tsv"
-    priority: lambda wc: int(wc.n)  # largest N first: the cost grows ~N^3, no big job should start last
+    priority: largest_n_first
     threads: 1
     resources:
         mem_mb=learn_mem_mb,
@@ -55,7 +55,7 @@ rule support_profile:
         "logs/support_profile/{kernel}_N{n}.log",
     benchmark:
         "results/benchmarks/support_profile/{kernel}_N{n}.tsv"
-    priority: lambda wc: int(wc.n)  # largest N first: the cost grows ~N^3, no big job should start last
+    priority: largest_n_first
     threads: 1
     resources:
         mem_mb=learn_mem_mb,
@@ -171,8 +171,8 @@ rule figure4_grid:
         "results/benchmarks/figure4_grid/{kernel}.tsv"
     threads: 1
     resources:
-        mem_mb=lambda wc: int((8 * _pixels(LEARN["eval_resolution"]) * F4["n"] + 4 * 8 * F4["n"] ** 2) / 1e6) + 800,
-        runtime=max(10, int(3 * F4["grid"] ** 2 * (F4["n"] / 4000) ** 3) + 5),
+        mem_mb=figure4_grid_mem_mb,
+        runtime=figure4_grid_runtime,
     script:
         "../scripts/figure4_grid.py"
 

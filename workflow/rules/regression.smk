@@ -15,6 +15,7 @@ rule reconstruct:
     params:
         scenes=SCENES,
         sample_scenes=sample_scenes(),
+        cache_bytes=RECONSTRUCT_CACHE_BYTES,
         image_resolution=REG["image_resolution"],
         mean=LEARN["mean"],
         value=config["value"],
@@ -26,8 +27,8 @@ rule reconstruct:
         "results/benchmarks/reconstruct/{kernel}_N{n}.tsv"
     threads: 1
     resources:
-        mem_mb=lambda wc: int((1e9 + 6 * 8 * int(wc.n) ** 2) / 1e6) + 800,
-        runtime=lambda wc: max(10, int(20 * int(wc.n) / 4000) + 5),
+        mem_mb=reconstruct_mem_mb,
+        runtime=reconstruct_runtime,
     script:
         "../scripts/reconstruct.py"
 

@@ -15,7 +15,7 @@ rule scene:
             labels={"scene": "{scene}"},
         ),
     params:
-        spec=lambda wc: scene_spec(wc.scene),
+        spec=scene_spec,
         resolution=config["resolution"],
     log:
         "logs/scene/{scene}.log",
