@@ -137,7 +137,6 @@ rule table3:
     params:
         table3=LEARN["table3"],
         ns=NS,
-        profile_kernels=[k for k in PROFILE_KERNELS for n in NS],
     log:
         "logs/table3/table3.log",
     benchmark:

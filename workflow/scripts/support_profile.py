@@ -18,7 +18,7 @@ with threadpool_limits(snakemake.threads):
     ev = SharedEvaluator(kernel, data, mean=p.learning["mean"])
     prof = support_profile(ev, p.learning["table3"]["supports"], ratios, p.learning["criteria"])
 scenes, rs = zip(*data.labels)
-atomic_savez(snakemake.output[0], **prof, scenes=np.array(scenes), rs=np.array(rs), n=data.n)
+atomic_savez(snakemake.output[0], **prof, scenes=np.array(scenes), rs=np.array(rs), n=data.n, kernel=kernel)
 log.info("%s N=%d: %d supports x %d noise ratios for %d datasets", kernel, data.n, len(prof["v"]), len(ratios), len(rs))
 log.info("%d tridiagonal forms, %d noise ratios factored from them (%d fell back to Cholesky), %d Choleskys; "
          "seconds by step: %s", ev.tridiagonal_forms, ev.shift_factors, ev.tridiagonal_fallbacks, ev.factorizations,

@@ -15,8 +15,10 @@ df = read_learning_results(snakemake.input.results)
 t2 = pd.read_csv(snakemake.input.table2)
 eq = json.loads(open(snakemake.input.eq36).read())
 penalties = {}
-for kernel, path in zip(p.profile_kernels, snakemake.input.profiles):
-    pen = support_penalties(dict(np.load(path)), df, kernel)
+for path in snakemake.input.profiles:
+    profile = dict(np.load(path))
+    kernel = str(profile["kernel"])
+    pen = support_penalties(profile, df, kernel)
     penalties[kernel] = pd.concat([penalties.get(kernel), pen], ignore_index=True)
 table, rec, medians = recommend(df, t2, (eq["a"], eq["b"]), penalties, t3cfg["rmse_tolerance"],
                                 t3cfg["ll_tolerance"], p.ns)
