@@ -47,7 +47,7 @@ def datasets(n, workdir, rotations, seed=2022):
     root = Path(workdir) if workdir else None
     files = [(s, root / f"results/samples/{s}/N{n}_r{r}.npz") for s in SCENES for r in range(rotations)] if root else []
     if files and all(p.exists() for _, p in files):
-        return load_sample_sets([p for _, p in files], [s for s, _ in files])
+        return load_sample_sets([p for _, p in files])
     from data_synth import scenes as synth
     from gpcore.equirect import EquirectLookup, luminance
 

@@ -7,7 +7,8 @@ set ``R_r x_i`` -- lives, in the base frame, on the *same* points ``x_i``
 ``D`` datasets (targets ``(n, D)``, rotation and ``(scene, r)`` label per
 dataset) and, for the RMSE criterion, the world pixel directions of an
 equirect evaluation grid, the reference (each dataset's scene there) and the
-pixel solid angles. :func:`load_sample_sets` builds it from the sample files.
+pixel solid angles. :func:`load_sample_sets` builds it from the sample files,
+which name their own datasets (:func:`read_sample_file`).
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ import numpy as np
 from gpcore.equirect import EquirectLookup, pixel_directions, pixel_solid_angles
 from gpcore.sphere import check_unit_vectors, fibonacci_sphere
 
-__all__ = ["Datasets", "eval_grid", "load_sample_sets"]
+__all__ = ["Datasets", "SAMPLE_FIELDS", "eval_grid", "load_sample_sets", "read_sample_file"]
 
 
 @dataclass(frozen=True)
@@ -97,35 +98,65 @@ def eval_grid(resolution) -> tuple[np.ndarray, np.ndarray]:
     return pixel_directions(h, w).reshape(-1, 3), pixel_solid_angles(h, w).reshape(-1)
 
 
-def load_sample_sets(paths, scenes, maps=None, resolution=None) -> Datasets:
-    """Datasets from sample files ``results/samples/{scene}/N{n}_r{r}.npz``.
+SAMPLE_FIELDS = ("scene", "n", "r", "dirs", "values", "rotation")
 
-    ``paths[i]`` belongs to scene ``scenes[i]``. Checks that every file has the
-    same ``n`` and that ``dirs == fibonacci_sphere(n) @ rotation.T`` (the shared
-    base frame the learner relies on). With ``maps`` (scene -> (H, W) value
-    map) and ``resolution``, adds the RMSE reference: each scene looked up
-    (bilinear, :class:`gpcore.equirect.EquirectLookup`) at the pixel centres.
+
+def read_sample_file(path) -> dict:
+    """The fields of one sample file (the sample rule's ``results/samples/{scene}/N{n}_r{r}.npz``).
+
+    A sample file names its dataset -- ``scene``, ``n`` and rotation index
+    ``r`` -- and holds ``dirs`` (n, 3) world directions, ``values`` (n,) the
+    scene there and ``rotation`` (3, 3), with ``dirs = fibonacci_sphere(n) @
+    rotation.T``. Fails naming the file if a field is missing or ``n`` is not
+    the number of directions.
     """
-    if len(paths) != len(scenes) or not paths:
-        raise ValueError("need one scene name per sample file, and at least one file")
-    targets, rotations, labels, base = [], [], [], None
-    for path, scene in zip(paths, scenes):
-        with np.load(path) as z:
-            dirs, values, R, r = z["dirs"], z["values"], z["rotation"], int(z["r"])
+    with np.load(path) as z:
+        missing = [f for f in SAMPLE_FIELDS if f not in z.files]
+        if missing:
+            raise ValueError(f"{path}: lacks field(s) {missing}; a sample file stores {list(SAMPLE_FIELDS)}")
+        rec = {f: z[f] for f in SAMPLE_FIELDS}
+    rec["scene"], rec["n"], rec["r"] = str(rec["scene"]), int(rec["n"]), int(rec["r"])
+    if rec["dirs"].shape != (rec["n"], 3) or rec["values"].shape != (rec["n"],):
+        raise ValueError(f"{path}: n = {rec['n']} but dirs {rec['dirs'].shape} and values {rec['values'].shape}")
+    return rec
+
+
+def load_sample_sets(paths, maps=None, resolution=None) -> Datasets:
+    """Datasets from sample files (:func:`read_sample_file`), one per file, in the order of ``paths``.
+
+    Each dataset is labelled ``(scene, r)`` by its file's own fields, so the
+    order of ``paths`` only sets the order of the datasets. Checks that every
+    file has the same ``n``, that ``dirs == fibonacci_sphere(n) @ rotation.T``
+    (the shared base frame the learner relies on) and that no two files hold
+    the same dataset. With ``maps`` (scene name -> (H, W) value map) and
+    ``resolution``, adds the RMSE reference: each dataset's scene looked up
+    (bilinear, :class:`gpcore.equirect.EquirectLookup`) at the pixel centres;
+    a file whose scene has no map then fails, naming the file.
+    """
+    if not len(paths):
+        raise ValueError("paths: need at least one sample file")
+    targets, rotations, labels, source, base = [], [], [], {}, None
+    for path in paths:
+        rec = read_sample_file(path)
+        label = (rec["scene"], rec["r"])
         if base is None:
-            base = fibonacci_sphere(len(dirs))
-        if dirs.shape != base.shape:
-            raise ValueError(f"{path}: {len(dirs)} samples, expected {len(base)} like the other files")
-        err = np.abs(dirs - base @ R.T).max()
+            base = fibonacci_sphere(rec["n"])
+        if rec["n"] != len(base):
+            raise ValueError(f"{path}: {rec['n']} samples, expected {len(base)} like the other files")
+        err = np.abs(rec["dirs"] - base @ rec["rotation"].T).max()
         if err > 1e-9:
             raise ValueError(f"{path}: dirs are not the Fibonacci set rotated by 'rotation' (max error {err:.3g})")
-        targets.append(values)
-        rotations.append(R)
-        labels.append((scene, r))
+        if label in source:
+            raise ValueError(f"{path}: dataset {label} is also in {source[label]}")
+        if maps is not None and rec["scene"] not in maps:
+            raise ValueError(f"{path}: scene {rec['scene']!r} has no map; maps given for {sorted(maps)}")
+        source[label] = path
+        targets.append(rec["values"])
+        rotations.append(rec["rotation"])
+        labels.append(label)
     extra = {}
     if maps is not None:
         P, w = eval_grid(resolution)
-        lookups = {s: EquirectLookup(maps[s]) for s in set(scenes)}
-        values = {s: lk(P) for s, lk in lookups.items()}
+        values = {s: EquirectLookup(maps[s])(P) for s in {s for s, _ in labels}}
         extra = dict(eval_dirs=P, weights=w, reference=np.column_stack([values[s] for s, _ in labels]))
     return Datasets(base, np.column_stack(targets), np.stack(rotations), labels, **extra)

@@ -259,16 +259,16 @@ def test_load_sample_sets_checks_the_shared_base_frame(tmp_path):
     for r in range(2):
         dirs, rot = sphere.rotated_fibonacci_set(n, 3, r)
         p = tmp_path / f"N{n}_r{r}.npz"
-        np.savez(p, dirs=dirs, values=1.0 + dirs[:, 0] ** 2, rotation=rot, n=n, r=r, seed=3)
+        np.savez(p, scene="s", dirs=dirs, values=1.0 + dirs[:, 0] ** 2, rotation=rot, n=n, r=r, seed=3)
         paths.append(p)
     maps = {"s": _scene_map()}
-    data = load_sample_sets(paths, ["s", "s"], maps, {"width": 16, "height": 8})
+    data = load_sample_sets(paths, maps, {"width": 16, "height": 8})
     assert data.targets.shape == (n, 2) and data.reference.shape == (128, 2)
     assert np.array_equal(data.X, sphere.fibonacci_sphere(n))
     bad = tmp_path / "bad.npz"
-    np.savez(bad, dirs=sphere.fibonacci_sphere(n), values=np.ones(n), rotation=rot, n=n, r=1, seed=3)
+    np.savez(bad, scene="s", dirs=sphere.fibonacci_sphere(n), values=np.ones(n), rotation=rot, n=n, r=1, seed=3)
     with pytest.raises(ValueError, match="bad.npz.*not the Fibonacci set rotated"):
-        load_sample_sets([paths[0], bad], ["s", "s"])
+        load_sample_sets([paths[0], bad])
 
 
 def test_constant_dataset_is_rejected_by_name():

@@ -1,5 +1,5 @@
-# Shared set-up: config validation (defaults filled in), scene specs, resource formulas,
-# target list.
+# Shared set-up: config validation (defaults filled in), file names, scene specs, resource
+# formulas, target list.
 import hashlib
 import os
 
@@ -99,6 +99,26 @@ wildcard_constraints:
     r=r"\d+",
 
 
+# ---- file names: one pattern per kind of file. Scripts pair files with scenes by these names
+# (the dicts below) or by what the files store, never by the order of an input list.
+
+
+def scene_map(scene):
+    """The float32 RGB OpenEXR map of ``scene`` (scene rule)."""
+    return f"resources/scenes/{scene}.exr"
+
+
+def sample_file(scene, n, r):
+    """The samples of ``scene`` at the Fibonacci set of N = n under rotation r (sample rule).
+
+    The file stores its ``scene``, ``n`` and ``r`` too (gpstudy.datasets.load_sample_sets reads them).
+    """
+    return f"results/samples/{scene}/N{n}_r{r}.npz"
+
+
+SCENE_MAPS = {s: scene_map(s) for s in SCENES}  # scene -> map file
+
+
 def scene_spec(wildcards):
     """The job's scene's config entry with its texture seed resolved (canonical key order)."""
     spec = dict(config["scenes"][wildcards.scene])
@@ -120,16 +140,21 @@ def scene_input(wildcards):
     return [spec["path"]] if "path" in spec else []
 
 
+def scene_sample_files(wildcards):
+    """The sample rule's outputs by name: ``[{"n", "r", "path"}]`` for every (N, r) of the job's scene."""
+    return [{"n": n, "r": r, "path": sample_file(wildcards.scene, n, r)} for n in NS for r in ROTATIONS]
+
+
 # ---- learning stage helpers (learning.smk, regression.smk)
 
 
-def samples_at(n):
-    """Sample files of every scene and rotation at N = n, scene-major (matches sample_scenes())."""
-    return [f"results/samples/{s}/N{n}_r{r}.npz" for s in SCENES for r in ROTATIONS]
+def samples_of_n(wildcards):
+    """Sample files of every scene and rotation at the job's N.
 
-
-def sample_scenes():
-    return [s for s in SCENES for r in ROTATIONS]
+    The files name their datasets; this order (scene-major) only sets the
+    order of the datasets, and so of the records, in the job's outputs.
+    """
+    return [sample_file(s, wildcards.n, r) for s in SCENES for r in ROTATIONS]
 
 
 def largest_n_first(wildcards):

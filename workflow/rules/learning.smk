@@ -13,15 +13,14 @@ F4 = LEARN["figure4"]
 
 rule learn:
     input:
-        samples=lambda wc: samples_at(wc.n),
-        scenes=expand("resources/scenes/{scene}.exr", scene=SCENES),
+        samples=samples_of_n,
+        scenes=list(SCENE_MAPS.values()),
     output:
         json="results/learning/{kernel}/N{n}.json",
         points="results/learning/{kernel}/N{n}_points.npz",
     params:
         learning=LEARN,
-        scenes=SCENES,
-        sample_scenes=sample_scenes(),
+        scene_maps=SCENE_MAPS,
         value=config["value"],
     wildcard_constraints:
         kernel="|".join(LEARN_KERNELS),
@@ -40,14 +39,13 @@ rule learn:
 
 rule support_profile:
     input:
-        samples=lambda wc: samples_at(wc.n),
-        scenes=expand("resources/scenes/{scene}.exr", scene=SCENES),
+        samples=samples_of_n,
+        scenes=list(SCENE_MAPS.values()),
     output:
         "results/learning/profile/{kernel}/N{n}.npz",
     params:
         learning=LEARN,
-        scenes=SCENES,
-        sample_scenes=sample_scenes(),
+        scene_maps=SCENE_MAPS,
         value=config["value"],
     wildcard_constraints:
         kernel="kp0|kp1",
@@ -152,8 +150,8 @@ rule table3:
 rule figure4_grid:
     input:
         learned=f"results/learning/{{kernel}}/N{F4['n']}.json",
-        samples=f"results/samples/{F4['scene']}/N{F4['n']}_r0.npz",
-        scene=f"resources/scenes/{F4['scene']}.exr",
+        samples=sample_file(F4["scene"], F4["n"], 0),
+        scene=scene_map(F4["scene"]),
     output:
         "results/learning/figure4/{kernel}.npz",
     params:

@@ -8,13 +8,12 @@ REG = config["regression"]
 rule reconstruct:
     input:
         recommended="results/learning/recommended.json",
-        samples=lambda wc: samples_at(wc.n),
-        scenes=expand("resources/scenes/{scene}.exr", scene=SCENES),
+        samples=samples_of_n,
+        scenes=list(SCENE_MAPS.values()),
     output:
         "results/regression/{kernel}/N{n}.json",
     params:
-        scenes=SCENES,
-        sample_scenes=sample_scenes(),
+        scene_maps=SCENE_MAPS,
         cache_bytes=RECONSTRUCT_CACHE_BYTES,
         image_resolution=REG["image_resolution"],
         mean=LEARN["mean"],
@@ -37,8 +36,8 @@ rule figure5:
     input:
         results=expand("results/regression/{kernel}/N{n}.json", kernel=LEARN_KERNELS, n=NS),
         recommended="results/learning/recommended.json",
-        scene=f"resources/scenes/{REG['scene']}.exr",
-        samples=f"results/samples/{REG['scene']}/N{REG['n']}_r0.npz",
+        scene=scene_map(REG["scene"]),
+        samples=sample_file(REG["scene"], REG["n"], 0),
     output:
         png=report("reports/figure5.png", caption="../report/figure5.rst", category="Regression", labels={"figure": "Figure 5"}),
         pdf="reports/figure5.pdf",

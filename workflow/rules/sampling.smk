@@ -5,12 +5,11 @@
 
 rule sample:
     input:
-        "resources/scenes/{scene}.exr",
+        scene_map("{scene}"),
     output:
-        expand("results/samples/{{scene}}/N{n}_r{r}.npz", n=NS, r=ROTATIONS),
+        [sample_file("{scene}", n, r) for n in NS for r in ROTATIONS],
     params:
-        ns=NS,
-        rotations=ROTATIONS,
+        files=scene_sample_files,
         seed=config["seed"],
         value=config["value"],
     log:
@@ -25,4 +24,4 @@ rule sample:
         "../scripts/sample.py"
 
 
-ALL_TARGETS += expand("results/samples/{scene}/N{n}_r{r}.npz", scene=SCENES, n=NS, r=ROTATIONS)
+ALL_TARGETS += [sample_file(s, n, r) for s in SCENES for n in NS for r in ROTATIONS]

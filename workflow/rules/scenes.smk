@@ -7,7 +7,7 @@ rule scene:
     input:
         scene_input,
     output:
-        exr="resources/scenes/{scene}.exr",
+        exr=scene_map("{scene}"),
         preview=report(
             "reports/scenes/{scene}.png",
             caption="../report/scene_preview.rst",

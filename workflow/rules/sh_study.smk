@@ -11,6 +11,7 @@ _SH_BASE = {k: config[k] for k in ("seed", "scenes", "resolution", "value")}
 SH_REF_CONFIG = {**_SH_BASE, "sh_study": {k: SH[k] for k in ("lmax", "reference_samples")}}
 SH_SEARCH = {k: v for k, v in SH.items() if k != "rotation_check"}
 SH_SEARCH_CONFIG = {**_SH_BASE, "sh_study": SH_SEARCH}
+SH_REFERENCES = {s: f"results/sh/reference/{s}.npz" for s in SCENES}  # scene -> reference file
 ROTATION_CHECK = SH["rotation_check"]
 
 
@@ -19,11 +20,13 @@ ROTATION_CHECK = SH["rotation_check"]
 # still gets its own cached file. The search job needs every scene anyway.
 rule sh_reference:
     input:
-        expand("resources/scenes/{scene}.exr", scene=SCENES),
+        list(SCENE_MAPS.values()),
     output:
-        expand("results/sh/reference/{scene}.npz", scene=SCENES),
+        list(SH_REFERENCES.values()),
     params:
         scenes=SCENES,
+        scene_maps=SCENE_MAPS,
+        references=SH_REFERENCES,
         lmax=SH["lmax"],
         samples=SH["reference_samples"],
         nodes=2,
@@ -43,14 +46,16 @@ rule sh_reference:
 
 rule sh_errors:
     input:
-        scenes=expand("resources/scenes/{scene}.exr", scene=SCENES),
-        references=expand("results/sh/reference/{scene}.npz", scene=SCENES),
+        scenes=list(SCENE_MAPS.values()),
+        references=list(SH_REFERENCES.values()),
     output:
         npz="results/sh/study.npz",
         json="results/sh/study.json",
     params:
         sh=SH_SEARCH,
         scenes=SCENES,
+        scene_maps=SCENE_MAPS,
+        references=SH_REFERENCES,
         seed=config["seed"],
         value=config["value"],
         config=SH_SEARCH_CONFIG,
@@ -109,7 +114,7 @@ rule samples_needed:
 
 rule sh_reference_error:
     input:
-        expand("results/sh/reference/{scene}.npz", scene=SCENES),
+        list(SH_REFERENCES.values()),
     output:
         csv="reports/sh_reference_error.csv",
         md=report("reports/sh_reference_error.md", caption="../report/sh_reference_error.rst", category="SH study"),
@@ -130,7 +135,7 @@ rule sh_reference_error:
 
 rule rotation:
     input:
-        f"resources/scenes/{ROTATION_CHECK['scene']}.exr",
+        scene_map(ROTATION_CHECK["scene"]),
     output:
         csv="reports/rotation.csv",
         md=report("reports/rotation.md", caption="../report/rotation.rst", category="SH study"),

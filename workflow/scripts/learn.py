@@ -13,8 +13,8 @@ from gpstudy.learning import learn
 log = script_logging(snakemake)
 p, kernel = snakemake.params, snakemake.wildcards.kernel
 with threadpool_limits(snakemake.threads):
-    maps = {s: read_values(f, p.value) for s, f in zip(p.scenes, snakemake.input.scenes)}
-    data = load_sample_sets(snakemake.input.samples, p.sample_scenes, maps, p.learning["eval_resolution"])
+    maps = {s: read_values(f, p.value) for s, f in p.scene_maps.items()}
+    data = load_sample_sets(snakemake.input.samples, maps, p.learning["eval_resolution"])
     log.info("%s N=%d: %d datasets, %d eval pixels", kernel, data.n, data.targets.shape[1], len(data.eval_dirs))
     ev = SharedEvaluator(kernel, data, mean=p.learning["mean"])
     res = learn(ev, p.learning["criteria"], noise_ratio_bounds=p.learning["noise_ratio_bounds"],

@@ -14,8 +14,8 @@ p, kernel, n = snakemake.params, snakemake.wildcards.kernel, int(snakemake.wildc
 rec = json.loads(open(snakemake.input.recommended).read())[kernel]
 v, sn = rec["value_by_n"][str(n)], rec["noise_ratio"]
 with threadpool_limits(snakemake.threads):
-    maps = {s: read_values(f, p.value) for s, f in zip(p.scenes, snakemake.input.scenes)}
-    data = load_sample_sets(snakemake.input.samples, p.sample_scenes, maps, p.image_resolution)
+    maps = {s: read_values(f, p.value) for s, f in p.scene_maps.items()}
+    data = load_sample_sets(snakemake.input.samples, maps, p.image_resolution)
     pv = SharedEvaluator(kernel, data, mean=p.mean, cache_bytes=p.cache_bytes).evaluate([(v, sn)], [True])[0]
 rows = [{"kernel": kernel, "n": n, "scene": s, "r": int(r), "param": rec["param"], "value": v, "noise_ratio": sn,
          "rmse": float(pv.rmse[d]), "rmse_sa": float(pv.rmse_sa[d]), "log_likelihood": float(pv.ll[d])}

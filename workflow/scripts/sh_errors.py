@@ -14,8 +14,19 @@ from gpstudy.io import atomic_savez, atomic_write_json, provenance, script_loggi
 log = script_logging(snakemake)
 threadpool_limits(snakemake.threads)  # BLAS and OpenMP (sphericart) threads = the rule's threads
 p, c = snakemake.params, snakemake.params.sh
-lookups = [EquirectLookup(read_values(path, value=p.value)) for path in snakemake.input.scenes]
-refs = np.stack([np.load(path)["coefficients"] for path in snakemake.input.references], axis=1)
+
+
+def reference_coefficients(scene):
+    """The reference SH coefficients of ``scene`` from its file, which must name that scene."""
+    path = p.references[scene]
+    with np.load(path) as z:
+        if str(z["scene"]) != scene:
+            raise ValueError(f"{path}: holds the reference of scene {str(z['scene'])!r}, expected {scene!r}")
+        return z["coefficients"]
+
+
+lookups = [EquirectLookup(read_values(p.scene_maps[s], value=p.value)) for s in p.scenes]
+refs = np.stack([reference_coefficients(s) for s in p.scenes], axis=1)  # columns follow p.scenes
 study = sh_study.SHStudy(kernels.make(c["kernel"], **c["hyper"]), c["noise_ratio"], c["lmax"],
                          sh_study.rotation_angles(p.seed, c["rotations"]), lookups, refs, c["lsq_regularization"])
 res = sh_study.run_study(study, c["n_min"], c["n_max"], c["n_tolerance"], c["targets"],

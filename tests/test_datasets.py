@@ -1,0 +1,104 @@
+"""The sample-file loader (gpstudy.datasets.load_sample_sets): datasets are named by their files.
+
+Oracle: each dataset's targets and RMSE reference recomputed directly from its
+scene's map (EquirectLookup at the rotated Fibonacci set and at the pixel
+centres), so a loader that paired a file with the wrong scene fails.
+"""
+
+import numpy as np
+import pytest
+
+from gpcore import sphere
+from gpcore.equirect import EquirectLookup, pixel_directions
+from gpstudy.datasets import SAMPLE_FIELDS, eval_grid, load_sample_sets, read_sample_file
+
+N, SEED = 60, 5
+RES = {"width": 16, "height": 8}
+
+
+def _maps():
+    """Two scenes that differ everywhere: a bright lobe and a tilt."""
+    d = pixel_directions(16, 32)
+    lobe = 1.0 + 4.0 * np.exp(8.0 * (d @ np.array([0.6, 0.0, 0.8]) - 1.0))
+    return {"lobe": lobe, "tilt": 2.0 + d[..., 0] + 0.5 * d[..., 2]}
+
+
+def _write(path, label, maps, **override):
+    """A sample file as the sample rule writes it (fields of ``override`` replaced or, if None, left out)."""
+    scene, r = label
+    dirs, rot = sphere.rotated_fibonacci_set(N, SEED, r)
+    fields = dict(scene=scene, n=N, r=r, dirs=dirs, values=EquirectLookup(maps[scene])(dirs), rotation=rot, seed=SEED)
+    fields.update(override)
+    np.savez(path, **{k: v for k, v in fields.items() if v is not None})
+    return path
+
+
+@pytest.fixture
+def files(tmp_path):
+    """Four datasets (2 scenes x 2 rotations) in files whose names do not tell the scene."""
+    maps = _maps()
+    labels = [("lobe", 0), ("lobe", 1), ("tilt", 0), ("tilt", 1)]
+    return maps, {lab: _write(tmp_path / f"{i}.npz", lab, maps) for i, lab in enumerate(labels)}
+
+
+def test_datasets_are_labelled_by_their_files_in_any_order(files):
+    maps, by_label = files
+    P, _ = eval_grid(RES)
+    orders = [list(by_label), [("tilt", 1), ("lobe", 0), ("tilt", 0), ("lobe", 1)]]
+    results = [load_sample_sets([by_label[lab] for lab in order], maps, RES) for order in orders]
+    for data, order in zip(results, orders):
+        assert data.labels == order  # read from the files; the datasets come in the order of the paths
+        assert np.array_equal(data.X, sphere.fibonacci_sphere(N))
+        for d, (scene, r) in enumerate(data.labels):
+            dirs, rot = sphere.rotated_fibonacci_set(N, SEED, r)
+            assert np.array_equal(data.rotations[d], rot)
+            assert np.array_equal(data.targets[:, d], EquirectLookup(maps[scene])(dirs))
+            assert np.array_equal(data.reference[:, d], EquirectLookup(maps[scene])(P))
+    first, second = results
+    for d, lab in enumerate(second.labels):  # the same datasets, however the files are listed
+        c = first.labels.index(lab)
+        assert np.array_equal(second.targets[:, d], first.targets[:, c])
+        assert np.array_equal(second.reference[:, d], first.reference[:, c])
+
+
+def test_a_file_of_a_scene_not_asked_for_fails_naming_the_file(files, tmp_path):
+    maps, by_label = files
+    odd = _write(tmp_path / "arch_N60_r0.npz", ("tilt", 0), maps)  # named for one scene, holds another
+    with pytest.raises(ValueError, match=r"arch_N60_r0\.npz: scene 'tilt' has no map; maps given for \['lobe'\]"):
+        load_sample_sets([by_label[("lobe", 0)], odd], {"lobe": maps["lobe"]}, RES)
+
+
+def test_two_files_of_one_dataset_fail_naming_both(files, tmp_path):
+    maps, by_label = files
+    copy = _write(tmp_path / "copy.npz", ("lobe", 1), maps)
+    with pytest.raises(ValueError, match=r"copy\.npz: dataset \('lobe', 1\) is also in .*1\.npz"):
+        load_sample_sets([by_label[("lobe", 0)], by_label[("lobe", 1)], copy])
+
+
+@pytest.mark.parametrize("field", ["scene", "n", "r"])
+def test_a_file_that_does_not_name_its_dataset_fails_naming_file_and_field(tmp_path, field):
+    path = _write(tmp_path / "anonymous.npz", ("lobe", 0), _maps(), **{field: None})
+    with pytest.raises(ValueError, match=rf"anonymous\.npz: lacks field\(s\) \['{field}'\]"):
+        load_sample_sets([path])
+
+
+def test_a_file_whose_n_disagrees_with_its_directions_fails(tmp_path):
+    path = _write(tmp_path / "short.npz", ("lobe", 0), _maps(), n=N + 1)
+    with pytest.raises(ValueError, match=r"short\.npz: n = 61 but dirs \(60, 3\)"):
+        read_sample_file(path)
+
+
+def test_sample_files_of_another_n_fail(files, tmp_path):
+    maps, by_label = files
+    dirs, rot = sphere.rotated_fibonacci_set(N // 2, SEED, 1)
+    other = _write(tmp_path / "half.npz", ("tilt", 1), maps, n=N // 2, dirs=dirs, rotation=rot,
+                   values=EquirectLookup(maps["tilt"])(dirs))
+    with pytest.raises(ValueError, match=r"half\.npz: 30 samples, expected 60"):
+        load_sample_sets([by_label[("lobe", 0)], other])
+
+
+def test_the_sample_fields_are_what_the_files_hold(files):
+    _, by_label = files
+    rec = read_sample_file(by_label[("tilt", 1)])
+    assert set(rec) == set(SAMPLE_FIELDS)
+    assert (rec["scene"], rec["n"], rec["r"]) == ("tilt", N, 1)
