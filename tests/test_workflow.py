@@ -137,6 +137,7 @@ def test_bad_user_exr_fails_naming_file_without_output(tmp_path):
     cfg["scenes"] = {"broken": {"path": str(tmp_path / "broken.exr")}}
     cfg["learning"]["figure4"].pop("scene", None)  # default: the first scene
     cfg["regression"].pop("scene", None)
+    cfg["sh_study"]["rotation_check"].pop("scene", None)
     path = tmp_path / "c.yaml"
     path.write_text(yaml.safe_dump(cfg))
     res = _run(["--configfile", str(path), "--cores", "1", "--directory", str(tmp_path),
