@@ -1,6 +1,6 @@
-# Shared set-up: config validation (defaults filled in), scene specs, target list.
+# Shared set-up: config validation (defaults filled in), file names, scene specs, resource
+# formulas, target list.
 import hashlib
-from pathlib import Path
 import os
 
 from snakemake.utils import min_version, validate
@@ -44,16 +44,16 @@ def _check_config(cfg):
                     f"scenes.{name}.params: unknown parameter(s) {unknown} for kind {spec['kind']!r}; "
                     f"known: {sorted(default_params(spec['kind']))}"
                 )
-    for keyname, sub in (("learning.figure4", cfg["learning"]["figure4"]), ("regression", cfg["regression"])):
-        # null means: arch if configured (the paper's Figures 4 and 5), else the first scene; the largest N
-        if sub.get("scene") is None:
-            sub["scene"] = "arch" if "arch" in cfg["scenes"] else next(iter(cfg["scenes"]))
-        if sub.get("n") is None:
-            sub["n"] = max(cfg["sampling"]["n"])
-        if sub["n"] not in cfg["sampling"]["n"]:
-            errors.append(f"{keyname}.n: {sub['n']} is not one of sampling.n {cfg['sampling']['n']}")
-        if sub.get("scene") is not None and sub["scene"] not in cfg["scenes"]:
-            errors.append(f"{keyname}.scene: {sub['scene']!r} is not a configured scene")
+    # the sections that show one scene (and, but for the rotation check, one of the sampled N)
+    shown = {
+        "learning.figure4": cfg["learning"]["figure4"],
+        "regression": cfg["regression"],
+        "sh_study.rotation_check": cfg["sh_study"]["rotation_check"],
+    }
+    for keyname, sub in shown.items():
+        _resolve_scene(cfg, keyname, sub, errors)
+    for keyname in ("learning.figure4", "regression"):
+        _resolve_n(cfg, keyname, shown[keyname], errors)
     lo, hi = cfg["learning"]["noise_ratio_bounds"]
     if not lo < hi:
         errors.append(f"learning.noise_ratio_bounds: lower {lo} must be below upper {hi}")
@@ -62,6 +62,22 @@ def _check_config(cfg):
         errors.append(f"sh_study.n_min ({sh['n_min']}) must be below sh_study.n_max ({sh['n_max']})")
     if errors:
         raise ValueError("invalid configuration:\n  " + "\n  ".join(errors))
+
+
+def _resolve_scene(cfg, keyname, sub, errors):
+    """``sub["scene"]``: null means arch if configured (the paper's Figures 4 and 5), else the first scene."""
+    if sub.get("scene") is None:
+        sub["scene"] = "arch" if "arch" in cfg["scenes"] else next(iter(cfg["scenes"]))
+    if sub["scene"] not in cfg["scenes"]:
+        errors.append(f"{keyname}.scene: {sub['scene']!r} is not a configured scene")
+
+
+def _resolve_n(cfg, keyname, sub, errors):
+    """``sub["n"]``: null means the largest N; it must be one of sampling.n (its sample files exist)."""
+    if sub.get("n") is None:
+        sub["n"] = max(cfg["sampling"]["n"])
+    if sub["n"] not in cfg["sampling"]["n"]:
+        errors.append(f"{keyname}.n: {sub['n']} is not one of sampling.n {cfg['sampling']['n']}")
 
 
 _check_config(config)
@@ -83,12 +99,32 @@ wildcard_constraints:
     r=r"\d+",
 
 
-def scene_spec(scene):
-    """The scene's config entry with its texture seed resolved (canonical key order)."""
-    spec = dict(config["scenes"][scene])
+# ---- file names: one pattern per kind of file. Scripts pair files with scenes by these names
+# (the dicts below) or by what the files store, never by the order of an input list.
+
+
+def scene_map(scene):
+    """The float32 RGB OpenEXR map of ``scene`` (scene rule)."""
+    return f"resources/scenes/{scene}.exr"
+
+
+def sample_file(scene, n, r):
+    """The samples of ``scene`` at the Fibonacci set of N = n under rotation r (sample rule).
+
+    The file stores its ``scene``, ``n`` and ``r`` too (gpstudy.datasets.load_sample_sets reads them).
+    """
+    return f"results/samples/{scene}/N{n}_r{r}.npz"
+
+
+SCENE_MAPS = {s: scene_map(s) for s in SCENES}  # scene -> map file
+
+
+def scene_spec(wildcards):
+    """The job's scene's config entry with its texture seed resolved (canonical key order)."""
+    spec = dict(config["scenes"][wildcards.scene])
     if "kind" in spec:
         spec.setdefault("params", {})
-        spec.setdefault("seed", scene_seed(scene))
+        spec.setdefault("seed", scene_seed(wildcards.scene))
     return canonical(spec)
 
 
@@ -104,27 +140,77 @@ def scene_input(wildcards):
     return [spec["path"]] if "path" in spec else []
 
 
+def scene_sample_files(wildcards):
+    """The sample rule's outputs by name: ``[{"n", "r", "path"}]`` for every (N, r) of the job's scene."""
+    return [{"n": n, "r": r, "path": sample_file(wildcards.scene, n, r)} for n in NS for r in ROTATIONS]
+
+
 # ---- learning stage helpers (learning.smk, regression.smk)
 
 
-def samples_at(n):
-    """Sample files of every scene and rotation at N = n, scene-major (matches sample_scenes())."""
-    return [f"results/samples/{s}/N{n}_r{r}.npz" for s in SCENES for r in ROTATIONS]
+def samples_of_n(wildcards):
+    """Sample files of every scene and rotation at the job's N.
+
+    The files name their datasets; this order (scene-major) only sets the
+    order of the datasets, and so of the records, in the job's outputs.
+    """
+    return [sample_file(s, wildcards.n, r) for s in SCENES for r in ROTATIONS]
 
 
-def sample_scenes():
-    return [s for s in SCENES for r in ROTATIONS]
+def largest_n_first(wildcards):
+    """Job priority N: the cost grows ~N^3, so no big job should start last."""
+    return int(wildcards.n)
+
+
+# ---- resources: memory in MB and runtime in minutes of the costly jobs. Each runtime is an
+# estimate at N = REFERENCE_N scaled by N^3 (factorisations) or N (prediction).
+
+REFERENCE_N = 4000
+RECONSTRUCT_CACHE_BYTES = 1e9  # the reconstruct job's cache of cross distances (SharedEvaluator)
 
 
 def _pixels(res):
     return res["width"] * res["height"]
 
 
+def _mem_mb(nbytes):
+    """``nbytes`` of arrays in MB plus 800 MB for the interpreter and libraries."""
+    return int(nbytes / 1e6) + 800
+
+
+def _runtime(minutes):
+    """The estimate ``minutes`` plus 5, at least 10."""
+    return max(10, int(minutes) + 5)
+
+
 def learn_mem_mb(wildcards):
-    """Cached cross distances (8 P n per rotation) + a few n x n matrices + headroom."""
+    """Cached cross distances (8 P n bytes per rotation) + six n x n matrices."""
     n = int(wildcards.n)
-    return int((8 * _pixels(config["learning"]["eval_resolution"]) * n * len(ROTATIONS) + 6 * 8 * n * n) / 1e6) + 800
+    return _mem_mb(8 * _pixels(config["learning"]["eval_resolution"]) * n * len(ROTATIONS) + 6 * 8 * n * n)
 
 
 def learn_runtime(wildcards):
-    return max(10, int(60 * (int(wildcards.n) / 4000) ** 3) + 5)
+    """An hour at N = REFERENCE_N, ~N^3."""
+    return _runtime(60 * (int(wildcards.n) / REFERENCE_N) ** 3)
+
+
+def figure4_grid_mem_mb(wildcards):
+    """Cross distances of one dataset (8 P n bytes) + four n x n matrices, at learning.figure4.n."""
+    n = config["learning"]["figure4"]["n"]
+    return _mem_mb(8 * _pixels(config["learning"]["eval_resolution"]) * n + 4 * 8 * n**2)
+
+
+def figure4_grid_runtime(wildcards):
+    """3 minutes per point of the grid x grid at N = REFERENCE_N, ~N^3."""
+    f4 = config["learning"]["figure4"]
+    return _runtime(3 * f4["grid"] ** 2 * (f4["n"] / REFERENCE_N) ** 3)
+
+
+def reconstruct_mem_mb(wildcards):
+    """The cross-distance cache + six n x n matrices."""
+    return _mem_mb(RECONSTRUCT_CACHE_BYTES + 6 * 8 * int(wildcards.n) ** 2)
+
+
+def reconstruct_runtime(wildcards):
+    """20 minutes at N = REFERENCE_N, ~N."""
+    return _runtime(20 * int(wildcards.n) / REFERENCE_N)

@@ -13,15 +13,14 @@ F4 = LEARN["figure4"]
 
 rule learn:
     input:
-        samples=lambda wc: samples_at(wc.n),
-        scenes=expand("resources/scenes/{scene}.exr", scene=SCENES),
+        samples=samples_of_n,
+        scenes=list(SCENE_MAPS.values()),
     output:
         json="results/learning/{kernel}/N{n}.json",
         points="results/learning/{kernel}/N{n}_points.npz",
     params:
         learning=LEARN,
-        scenes=SCENES,
-        sample_scenes=sample_scenes(),
+        scene_maps=SCENE_MAPS,
         value=config["value"],
     wildcard_constraints:
         kernel="|".join(LEARN_KERNELS),
@@ -29,7 +28,7 @@ rule learn:
         "logs/learn/{kernel}_N{n}.log",
     benchmark:
         "results/benchmarks/learn/{kernel}_N{n}.tsv"
-    priority: lambda wc: int(wc.n)  # largest N first: the cost grows ~N^3, no big job should start last
+    priority: largest_n_first
     threads: 1
     resources:
         mem_mb=learn_mem_mb,
@@ -40,14 +39,13 @@ rule learn:
 
 rule support_profile:
     input:
-        samples=lambda wc: samples_at(wc.n),
-        scenes=expand("resources/scenes/{scene}.exr", scene=SCENES),
+        samples=samples_of_n,
+        scenes=list(SCENE_MAPS.values()),
     output:
         "results/learning/profile/{kernel}/N{n}.npz",
     params:
         learning=LEARN,
-        scenes=SCENES,
-        sample_scenes=sample_scenes(),
+        scene_maps=SCENE_MAPS,
         value=config["value"],
     wildcard_constraints:
         kernel="kp0|kp1",
@@ -55,7 +53,7 @@ rule support_profile:
         "logs/support_profile/{kernel}_N{n}.log",
     benchmark:
         "results/benchmarks/support_profile/{kernel}_N{n}.tsv"
-    priority: lambda wc: int(wc.n)  # largest N first: the cost grows ~N^3, no big job should start last
+    priority: largest_n_first
     threads: 1
     resources:
         mem_mb=learn_mem_mb,
@@ -137,7 +135,6 @@ rule table3:
     params:
         table3=LEARN["table3"],
         ns=NS,
-        profile_kernels=[k for k in PROFILE_KERNELS for n in NS],
     log:
         "logs/table3/table3.log",
     benchmark:
@@ -153,8 +150,8 @@ rule table3:
 rule figure4_grid:
     input:
         learned=f"results/learning/{{kernel}}/N{F4['n']}.json",
-        samples=f"results/samples/{F4['scene']}/N{F4['n']}_r0.npz",
-        scene=f"resources/scenes/{F4['scene']}.exr",
+        samples=sample_file(F4["scene"], F4["n"], 0),
+        scene=scene_map(F4["scene"]),
     output:
         "results/learning/figure4/{kernel}.npz",
     params:
@@ -171,8 +168,8 @@ rule figure4_grid:
         "results/benchmarks/figure4_grid/{kernel}.tsv"
     threads: 1
     resources:
-        mem_mb=lambda wc: int((8 * _pixels(LEARN["eval_resolution"]) * F4["n"] + 4 * 8 * F4["n"] ** 2) / 1e6) + 800,
-        runtime=max(10, int(3 * F4["grid"] ** 2 * (F4["n"] / 4000) ** 3) + 5),
+        mem_mb=figure4_grid_mem_mb,
+        runtime=figure4_grid_runtime,
     script:
         "../scripts/figure4_grid.py"
 

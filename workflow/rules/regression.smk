@@ -8,13 +8,13 @@ REG = config["regression"]
 rule reconstruct:
     input:
         recommended="results/learning/recommended.json",
-        samples=lambda wc: samples_at(wc.n),
-        scenes=expand("resources/scenes/{scene}.exr", scene=SCENES),
+        samples=samples_of_n,
+        scenes=list(SCENE_MAPS.values()),
     output:
         "results/regression/{kernel}/N{n}.json",
     params:
-        scenes=SCENES,
-        sample_scenes=sample_scenes(),
+        scene_maps=SCENE_MAPS,
+        cache_bytes=RECONSTRUCT_CACHE_BYTES,
         image_resolution=REG["image_resolution"],
         mean=LEARN["mean"],
         value=config["value"],
@@ -26,8 +26,8 @@ rule reconstruct:
         "results/benchmarks/reconstruct/{kernel}_N{n}.tsv"
     threads: 1
     resources:
-        mem_mb=lambda wc: int((1e9 + 6 * 8 * int(wc.n) ** 2) / 1e6) + 800,
-        runtime=lambda wc: max(10, int(20 * int(wc.n) / 4000) + 5),
+        mem_mb=reconstruct_mem_mb,
+        runtime=reconstruct_runtime,
     script:
         "../scripts/reconstruct.py"
 
@@ -36,8 +36,8 @@ rule figure5:
     input:
         results=expand("results/regression/{kernel}/N{n}.json", kernel=LEARN_KERNELS, n=NS),
         recommended="results/learning/recommended.json",
-        scene=f"resources/scenes/{REG['scene']}.exr",
-        samples=f"results/samples/{REG['scene']}/N{REG['n']}_r0.npz",
+        scene=scene_map(REG["scene"]),
+        samples=sample_file(REG["scene"], REG["n"], 0),
     output:
         png=report("reports/figure5.png", caption="../report/figure5.rst", category="Regression", labels={"figure": "Figure 5"}),
         pdf="reports/figure5.pdf",

@@ -7,7 +7,7 @@ rule scene:
     input:
         scene_input,
     output:
-        exr="resources/scenes/{scene}.exr",
+        exr=scene_map("{scene}"),
         preview=report(
             "reports/scenes/{scene}.png",
             caption="../report/scene_preview.rst",
@@ -15,7 +15,7 @@ rule scene:
             labels={"scene": "{scene}"},
         ),
     params:
-        spec=lambda wc: scene_spec(wc.scene),
+        spec=scene_spec,
         resolution=config["resolution"],
     log:
         "logs/scene/{scene}.log",
