@@ -57,6 +57,11 @@ def _check_config(cfg):
     lo, hi = cfg["learning"]["noise_ratio_bounds"]
     if not lo < hi:
         errors.append(f"learning.noise_ratio_bounds: lower {lo} must be below upper {hi}")
+    stats = cfg["scene_statistics"]
+    lo, hi = stats["slope_range"]
+    if not (lo < hi <= stats["lmax"] and stats["high_from"] <= stats["lmax"]):
+        errors.append(f"scene_statistics: need slope_range low < high <= lmax and high_from <= lmax, got "
+                      f"slope_range {stats['slope_range']}, high_from {stats['high_from']}, lmax {stats['lmax']}")
     sh = cfg["sh_study"]
     if not sh["n_min"] < sh["n_max"]:
         errors.append(f"sh_study.n_min ({sh['n_min']}) must be below sh_study.n_max ({sh['n_max']})")

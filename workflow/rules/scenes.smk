@@ -31,7 +31,7 @@ rule scene:
 
 rule contact_sheet:
     input:
-        expand("resources/scenes/{scene}.exr", scene=SCENES),
+        list(SCENE_MAPS.values()),
     output:
         report(
             "reports/scenes/contact_sheet.png",
@@ -39,7 +39,7 @@ rule contact_sheet:
             category="Scenes",
         ),
     params:
-        scenes=SCENES,
+        scene_maps=SCENE_MAPS,
     log:
         "logs/contact_sheet/contact_sheet.log",
     benchmark:
@@ -52,4 +52,54 @@ rule contact_sheet:
         "../scripts/contact_sheet.py"
 
 
-ALL_TARGETS += ["reports/scenes/contact_sheet.png"]
+STATISTICS = config["scene_statistics"]
+
+
+def scene_statistics_file(scene):
+    """The luminance statistics of ``scene`` (scene_statistics rule); the file names its scene."""
+    return f"results/scenes/statistics/{scene}.json"
+
+
+# One job per scene (only a changed scene reruns), then one report of all of them.
+rule scene_statistics:
+    input:
+        scene_map("{scene}"),
+    output:
+        scene_statistics_file("{scene}"),
+    params:
+        statistics=STATISTICS,
+    log:
+        "logs/scene_statistics/{scene}.log",
+    benchmark:
+        "results/benchmarks/scene_statistics/{scene}.tsv"
+    threads: 1
+    resources:
+        mem_mb=1500,
+        runtime=5,
+    script:
+        "../scripts/scene_statistics.py"
+
+
+rule scene_statistics_report:
+    input:
+        scenes=[scene_statistics_file(s) for s in SCENES],
+        probes=os.path.join(workflow.basedir, "reports", "reference_values", "real_probes.csv"),
+    output:
+        csv=report("reports/scene_statistics.csv", caption="../report/scene_statistics.rst", category="Scenes"),
+        md="reports/scene_statistics.md",
+        png=report("reports/scene_statistics.png", caption="../report/scene_statistics.rst", category="Scenes"),
+    params:
+        statistics=STATISTICS,
+    log:
+        "logs/scene_statistics_report/scene_statistics_report.log",
+    benchmark:
+        "results/benchmarks/scene_statistics_report/scene_statistics_report.tsv"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    script:
+        "../scripts/scene_statistics_report.py"
+
+
+ALL_TARGETS += ["reports/scenes/contact_sheet.png", "reports/scene_statistics.md", "reports/scene_statistics.png"]

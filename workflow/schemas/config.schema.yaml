@@ -268,3 +268,36 @@ properties:
         maxItems: 2
         default: [100, 400]
         description: "Degrees [lmin, lmax] over which the asymptotic slope beta is fitted."
+  scene_statistics:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: >
+      Luminance statistics of every scene (gpcore.scene_statistics), reported beside those of real
+      light probes (reports/reference_values/real_probes.csv). The defaults are the definitions the
+      real-probe figures were measured with; change them and the comparison no longer holds.
+    properties:
+      spectrum_height:
+        type: integer
+        minimum: 2
+        default: 128
+        description: "Rows the map is area-averaged to before the SH spectrum (maps of fewer rows are used as they are); must divide the map height."
+      lmax: {type: integer, minimum: 2, default: 48, description: "Largest degree of the power spectrum C_l."}
+      slope_range:
+        type: array
+        items: {type: integer, minimum: 1}
+        minItems: 2
+        maxItems: 2
+        default: [4, 48]
+        description: "Degrees [l_low, l_high] of the least-squares fit of ln C_l on ln l."
+      high_from:
+        type: integer
+        minimum: 2
+        default: 16
+        description: "The high-frequency fraction is sum C_l over l = high_from..lmax over sum C_l over l = 1..lmax."
+      brightest_fraction:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1
+        default: 0.001
+        description: "Solid-angle fraction of the brightest pixels whose share of the total power is reported."
