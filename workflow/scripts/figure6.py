@@ -1,14 +1,13 @@
 """Figure 6: E (eq 40) versus L for the three target errors, mean over scenes and per scene."""
 import numpy as np
-import pandas as pd
 
-from gpreport import sh_tables
+from gpreport import paper_values, sh_tables
 from gpstudy.io import atomic_write_text, save_figure, script_logging
 
 log = script_logging(snakemake)
 res = dict(np.load(snakemake.input.study))
 table = sh_tables.figure6_table(res, list(res["scenes"]))
-paper = pd.read_csv(snakemake.input.paper)
+paper = paper_values.figure6(snakemake.input.paper)
 fig = sh_tables.figure6_plot(table, paper)
 for key in ("png", "pdf"):
     save_figure(fig, snakemake.output[key])

@@ -1,13 +1,12 @@
 """Table 2: mean (std) of the learned hyperparameters per kernel, N and criterion, beside the paper's."""
-import pandas as pd
-
+from gpreport import paper_values
 from gpreport.learning_tables import per_scene, read_learning_results, table2, table2_latex, table2_markdown
 from gpstudy.io import atomic_write_text, script_logging
 
 log = script_logging(snakemake)
 out = snakemake.output
 df = read_learning_results(snakemake.input.results)
-t = table2(df, pd.read_csv(snakemake.input.paper))
+t = table2(df, paper_values.table2(snakemake.input.paper))
 atomic_write_text(out.csv, t.to_csv(index=False))
 atomic_write_text(out.md, table2_markdown(t))
 atomic_write_text(out.tex, table2_latex(t))

@@ -5,6 +5,7 @@ import json
 import numpy as np
 import pandas as pd
 
+from gpreport import paper_values
 from gpreport.learning_plots import support_figure
 from gpreport.learning_tables import read_learning_results, recommend, support_penalties
 from gpstudy.io import atomic_write_json, atomic_write_text, save_figure, script_logging
@@ -20,7 +21,7 @@ for kernel, path in zip(p.profile_kernels, snakemake.input.profiles):
     penalties[kernel] = pd.concat([penalties.get(kernel), pen], ignore_index=True)
 table, rec, medians = recommend(df, t2, (eq["a"], eq["b"]), penalties, t3cfg["rmse_tolerance"],
                                 t3cfg["ll_tolerance"], p.ns)
-paper = pd.read_csv(snakemake.input.paper).rename(columns={"value": "paper_value", "noise_ratio": "paper_noise_ratio"})
+paper = paper_values.table3(snakemake.input.paper).rename(columns={"value": "paper_value", "noise_ratio": "paper_noise_ratio"})
 table = table.merge(paper[["kernel", "paper_value", "paper_noise_ratio"]], on="kernel", how="left")
 atomic_write_text(snakemake.output.csv, table.to_csv(index=False))
 cols = ["kernel", "param", "value", "paper_value", "noise_ratio", "paper_noise_ratio", "rule", "note"]
