@@ -44,7 +44,7 @@ from scipy import special
 
 from .kernels import Kernel
 
-__all__ = ["legendre_coefficients", "legendre_series", "asymptotic_slope", "paper_slope"]
+__all__ = ["legendre_coefficients", "legendre_series", "asymptotic_slope"]
 
 # extra Gauss-Legendre nodes beyond lmax for kp0/kp1 (exactness needs lmax + 4)
 _KP_EXTRA_NODES = 6
@@ -190,17 +190,3 @@ def asymptotic_slope(a, lmin: int, lmax: int) -> float:
     slope = np.polyfit(np.log(l), np.log(seg), 1)[0]
     return float(-slope)
 
-
-def paper_slope(kernel: Kernel) -> dict:
-    """The asymptotic slope ``beta`` of ``a_l ~ l^-beta`` the paper states (Section 4.1).
-
-    Returns ``{"paper_beta", "tolerance", "paper_text"}``: kgd ``2 sg`` (exact
-    asymptotically, tolerance 0.05), kp0 3 and kp1 5 ("asymptotic", tolerance
-    0.15), ks unbounded (``paper_beta = inf``: no finite value to compare).
-    """
-    if kernel.name == "kgd":
-        return {"paper_beta": 2.0 * kernel.value, "tolerance": 0.05, "paper_text": "slope exactly 2 s_g"}
-    if kernel.name in ("kp0", "kp1"):
-        beta = 3.0 if kernel.name == "kp0" else 5.0
-        return {"paper_beta": beta, "tolerance": 0.15, "paper_text": f"asymptotic slope {beta:g}, any ls"}
-    return {"paper_beta": np.inf, "tolerance": np.nan, "paper_text": "rate of decay tends to infinity"}

@@ -19,8 +19,8 @@ __all__ = ["eq36_figure", "support_figure", "figure4_figure", "figure5_figure", 
 _SYMBOL = {"ls": r"$l_s$", "sg": r"$s_g$"}
 
 
-def eq36_figure(ours, paper, fit):
-    """``ls`` against ``N`` (log-log): our and the paper's ks Table 2 means, our fit and eq 36."""
+def eq36_figure(ours, paper, fit, published):
+    """``ls`` against ``N`` (log-log): our and the paper's ks Table 2 means, our fit ``(a, b)`` and the published eq 36."""
     fig, ax = plt.subplots(figsize=(5.5, 4))
     for frame, col, err, style, label in ((ours, "value_mean", "value_std", "o", "ours"),
                                           (paper, "value", None, "s", "paper Table 2")):
@@ -33,13 +33,15 @@ def eq36_figure(ours, paper, fit):
                 yerr = np.vstack([np.minimum(sd, 0.9 * sel[col].to_numpy()), sd])
             ax.errorbar(sel["n"], sel[col], yerr=yerr, fmt=style, color=colour, mfc="none" if err is None else colour,
                         capsize=3, label=f"{label}, {crit.upper()}")
-    n = np.geomspace(400, 5000, 50)
+    ns = sorted({int(n) for frame in (ours, paper) for n in frame.loc[frame["kernel"] == "ks", "n"]})
+    n = np.geomspace(0.8 * ns[0], 1.25 * ns[-1], 50)
     a, b = fit
     ax.plot(n, np.exp(a * np.log(n) + b), "k-", label=f"our fit: a = {a:.2f}, b = {b:.2f}")
-    ax.plot(n, np.exp(-0.46 * np.log(n) + 0.56), "k--", label="paper eq 36: a = -0.46, b = 0.56")
+    pa, pb = published
+    ax.plot(n, np.exp(pa * np.log(n) + pb), "k--", label=f"paper eq 36: a = {pa:g}, b = {pb:g}")
     ax.set(xscale="log", yscale="log", xlabel="N", ylabel=r"$l_s$ of $k_s$", title="Eq 36: $l_s = e^{a \\ln N + b}$")
     ax.xaxis.set_minor_formatter(NullFormatter())
-    ax.set_xticks([500, 1000, 2000, 4000], ["500", "1000", "2000", "4000"])
+    ax.set_xticks(ns, [str(x) for x in ns])
     ax.legend(fontsize=7)
     fig.tight_layout()
     return fig

@@ -1,4 +1,4 @@
-"""Tables of the learning study: Table 2, its per-scene version, eq 36 and Table 3.
+"""Tables of the learning study: Table 2, its per-scene version, eq 36 and Table 3; the Sections 5.1-5.2 claims.
 
 Input: the learner's records (:func:`gpstudy.learning.learn`, one JSON per
 ``(kernel, N)``), read and validated by :func:`read_learning_results`.
@@ -29,6 +29,9 @@ Table 3 (:func:`recommend`), the rule written down:
   (:func:`gpstudy.grids.support_profile`), the optima are the learned ones.
   Noise ratio = mean over N, datasets and both criteria of the best noise
   ratio at that support.
+
+Claims (:func:`learning_claims`): our values against the paper's, read by
+:mod:`gpreport.paper_values`, with the tolerances defined below.
 """
 
 from __future__ import annotations
@@ -42,7 +45,7 @@ import pandas as pd
 from gpcore.kernels import KERNEL_NAMES
 from gpstudy.learning import check_records, parameter_flags
 
-from .claims import verdict
+from .claims import claim_row, claims_frame
 
 __all__ = [
     "read_learning_results",
@@ -57,11 +60,10 @@ __all__ = [
     "recommend",
     "reconstruction_summary",
     "ranking",
+    "holds_ranking",
     "learning_claims",
-    "PAPER_EQ36",
 ]
 
-PAPER_EQ36 = (-0.46, 0.56)
 _KERNEL_ORDER = {k: i for i, k in enumerate(KERNEL_NAMES)}
 _SYMBOL = {"ls": "l_s", "sg": "s_g"}
 
@@ -232,8 +234,11 @@ def fit_power_law(n, ls) -> tuple[float, float]:
     return float(a), float(b)
 
 
-def eq36_fits(t2: pd.DataFrame, paper: pd.DataFrame) -> pd.DataFrame:
-    """Eq 36 fits to the ``ks`` Table 2 means (ours and the paper's), per criterion and both."""
+def eq36_fits(t2: pd.DataFrame, paper: pd.DataFrame, published: tuple) -> pd.DataFrame:
+    """Eq 36 fits to the ``ks`` Table 2 means (ours and the paper's), per criterion and both.
+
+    ``paper``: the paper's Table 2; ``published``: the paper's eq 36 ``(a, b)``, the last row.
+    """
     rows = []
     for source, frame, col in (("ours", t2, "value_mean"), ("paper Table 2", paper, "value")):
         ks = frame[frame["kernel"] == "ks"]
@@ -244,7 +249,7 @@ def eq36_fits(t2: pd.DataFrame, paper: pd.DataFrame) -> pd.DataFrame:
             except ValueError:
                 a = b = np.nan
             rows.append({"source": source, "fit_to": which, "a": a, "b": b, "points": int(sel[col].notna().sum())})
-    rows.append({"source": "paper eq 36", "fit_to": "published", "a": PAPER_EQ36[0], "b": PAPER_EQ36[1],
+    rows.append({"source": "paper eq 36", "fit_to": "published", "a": published[0], "b": published[1],
                  "points": np.nan})
     return pd.DataFrame(rows)
 
@@ -372,61 +377,110 @@ def ranking(summary: pd.DataFrame, n: int, scene: str) -> list:
 
 
 # ------------------------------------------------------------------ claims
-def _claim(claim, source, paper, ours, tol, note=""):
-    ours = float(f"{ours:.4g}") if ours is not None and np.isfinite(ours) else np.nan
-    return {"claim": claim, "source": source, "paper": paper, "reproduced": ours, "tolerance": tol,
-            "verdict": verdict(paper, ours, tol, relative=False), "note": note}
+# Our tolerances (the paper gives none), all absolute in the unit of the value.
+# A relative part of 25 %: our scenes and samples are not the paper's, so we ask
+# only for agreement to about a quarter. A floor tied to the paper's printed
+# precision, so that a small printed value is not judged to its rounding:
+# Table 2 prints two decimals (floor 0.02); Table 3 prints one (supports and s_g
+# within 0.1, noise ratios at least 0.05).
+TABLE2_RELATIVE, TABLE2_FLOOR = 0.25, 0.02
+TABLE3_VALUE_TOLERANCE = 0.1
+TABLE3_NOISE_RELATIVE, TABLE3_NOISE_FLOOR = 0.25, 0.05
+# Eq 36: a within 0.1; b within 0.75, since b shifts by -mean(ln N) = -7.25 (the
+# paper's N = 500..4000) times any change of a.
+EQ36_TOLERANCE = {"a": 0.1, "b": 0.75}
 
 
-def learning_claims(t2: pd.DataFrame, t3: pd.DataFrame, paper_t3: pd.DataFrame, eq36: tuple,
-                    recon: pd.DataFrame, scene: str, n: int) -> pd.DataFrame:
-    """Claims of Sections 5.1-5.2 with the tolerance each is judged by (absolute, stated in ``note``).
+def _floored(paper: float, relative: float, floor: float) -> float:
+    """The absolute tolerance ``max(relative |paper|, floor)``."""
+    return max(relative * abs(paper), floor)
 
-    Table 2 cells: ``max(0.25 |paper|, 0.02)``. Table 3: supports and ``sg``
-    0.1, noise ratios ``max(0.25 |paper|, 0.05)``. Eq 36: ``a`` 0.1, ``b`` 0.75
-    (``b`` moves by ``-mean(ln N) = -7.25`` times any change of ``a``). ``sg``
-    near 1.5: every kgd cell of Table 2 within 0.1. Figure 5: 1 when kgd and
-    kp0 are the two lowest RMSEs and ks the highest, else 0.
-    """
+
+def _table2_claims(t2: pd.DataFrame) -> list:
+    """One claim per Table 2 cell the paper gives: our mean of the unflagged datasets."""
     rows = []
     for _, r in t2.iterrows():
-        for what, ours, paper in (("param", r["value_mean"], r.get("paper_value")),
-                                  ("noise_ratio", r["noise_ratio_mean"], r.get("paper_noise_ratio"))):
+        for name, ours, paper, flagged in ((r["param"], r["value_mean"], r.get("paper_value"), "flagged_value"),
+                                           ("noise_ratio", r["noise_ratio_mean"], r.get("paper_noise_ratio"),
+                                            "flagged_noise_ratio")):
             if paper is None or not np.isfinite(paper):
                 continue
-            name = r["param"] if what == "param" else "noise_ratio"
-            used = int(r["datasets"]) - int(r["flagged_value" if what == "param" else "flagged_noise_ratio"])
-            tol = max(0.25 * abs(paper), 0.02)
-            rows.append(_claim(f"table2.{r['kernel']}.N{int(r['n'])}.{r['criterion']}.{name}", "Table 2", paper,
-                               ours, tol, f"mean of {used} unflagged of {int(r['datasets'])} datasets; "
-                               "tolerance max(25 %, 0.02)"))
-    ours3 = t3.set_index("kernel")
+            used = int(r["datasets"]) - int(r[flagged])
+            rows.append(claim_row(f"table2.{r['kernel']}.N{int(r['n'])}.{r['criterion']}.{name}", "Table 2", paper,
+                                  ours, _floored(paper, TABLE2_RELATIVE, TABLE2_FLOOR), "absolute",
+                                  f"mean of {used} unflagged of {int(r['datasets'])} datasets; "
+                                  f"tolerance max({TABLE2_RELATIVE:.0%} of paper, {TABLE2_FLOOR:g})"))
+    return rows
+
+
+def _table3_claims(t3: pd.DataFrame, paper_t3: pd.DataFrame) -> list:
+    """Table 3: each kernel's recommended value (where the paper gives one) and noise ratio."""
+    rows, ours = [], t3.set_index("kernel")
     for _, r in paper_t3.iterrows():
         k = r["kernel"]
-        if k not in ours3.index:
+        if k not in ours.index:
             continue
         if np.isfinite(r["value"]):
-            rows.append(_claim(f"table3.{k}.{r['param']}", "Table 3", float(r["value"]), ours3.loc[k, "value"],
-                               0.1, "absolute tolerance 0.1; " + ours3.loc[k, "rule"]))
-        tol = max(0.25 * abs(r["noise_ratio"]), 0.05)
-        rows.append(_claim(f"table3.{k}.noise_ratio", "Table 3", float(r["noise_ratio"]),
-                           ours3.loc[k, "noise_ratio"], tol, "tolerance max(25 %, 0.05)"))
-    rows.append(_claim("eq36.a", "eq 36", PAPER_EQ36[0], eq36[0], 0.1,
-                       "least squares ln ls = a ln N + b, Table 2 ks means, both criteria"))
-    rows.append(_claim("eq36.b", "eq 36", PAPER_EQ36[1], eq36[1], 0.75, "b shifts by -7.25 x any change of a"))
-    kgd = t2[t2["kernel"] == "kgd"]
-    if len(kgd) and kgd["value_mean"].notna().any():
-        dev = (kgd["value_mean"] - 1.5).abs()
-        worst = kgd.loc[dev.idxmax()]
-        rows.append(_claim("sg_near_1.5", "Section 5.1", 1.5, worst["value_mean"], 0.1,
-                           f"kgd cell farthest from 1.5 (N = {int(worst['n'])}, {worst['criterion']}); cells span "
-                           f"{kgd['value_mean'].min():.3f}-{kgd['value_mean'].max():.3f}"))
-    if len(recon):
-        order = ranking(recon, n, scene)
-        ok = lambda o: set(o[:2]) == {"kgd", "kp0"} and o[-1] == "ks"  # noqa: E731
-        cases = [(nn, sc) for nn, sc in recon[["n", "scene"]].drop_duplicates().itertuples(index=False)]
-        held = sum(ok(ranking(recon, nn, sc)) for nn, sc in cases)
-        rows.append(_claim("figure5.ranking", "Figure 5 / Section 5.2", 1.0, float(ok(order)), 0.0,
-                           f"{scene}, N = {n}: " + " < ".join(order) + f" (RMSE); the paper's ordering holds in "
-                           f"{held} of {len(cases)} (scene, N) cases"))
-    return pd.DataFrame(rows)
+            rows.append(claim_row(f"table3.{k}.{r['param']}", "Table 3", r["value"], ours.loc[k, "value"],
+                                  TABLE3_VALUE_TOLERANCE, "absolute", ours.loc[k, "rule"]))
+        tol = _floored(r["noise_ratio"], TABLE3_NOISE_RELATIVE, TABLE3_NOISE_FLOOR)
+        rows.append(claim_row(f"table3.{k}.noise_ratio", "Table 3", r["noise_ratio"], ours.loc[k, "noise_ratio"],
+                              tol, "absolute", f"tolerance max({TABLE3_NOISE_RELATIVE:.0%} of paper, "
+                                               f"{TABLE3_NOISE_FLOOR:g})"))
+    return rows
+
+
+def _eq36_claims(eq36: tuple, paper_eq36: tuple) -> list:
+    notes = {"a": "least squares ln ls = a ln N + b, Table 2 ks means, both criteria",
+             "b": "b shifts by -7.25 x any change of a"}
+    return [claim_row(f"eq36.{c}", "eq 36", paper, ours, EQ36_TOLERANCE[c], "absolute", notes[c])
+            for c, paper, ours in zip("ab", paper_eq36, eq36)]
+
+
+def _stability_claim(t2: pd.DataFrame, stable: pd.Series) -> list:
+    """Section 5.1: the Table 2 cell of ``stable.kernel`` farthest from ``stable.value`` within ``plus_minus``."""
+    cells = t2[t2["kernel"] == stable["kernel"]]
+    if not (len(cells) and cells["value_mean"].notna().any()):
+        return []
+    worst = cells.loc[(cells["value_mean"] - stable["value"]).abs().idxmax()]
+    return [claim_row(f"{stable['param']}_near_{stable['value']:g}", stable["source"], stable["value"],
+                      worst["value_mean"], stable["plus_minus"], "absolute",
+                      f"{stable['kernel']} cell farthest from {stable['value']:g} (N = {int(worst['n'])}, "
+                      f"{worst['criterion']}); cells span {cells['value_mean'].min():.3f}-"
+                      f"{cells['value_mean'].max():.3f}; tolerance: the paper's ± {stable['plus_minus']:g}")]
+
+
+def holds_ranking(order: list, paper_ranking: pd.DataFrame) -> bool:
+    """Whether kernels ``order``-ed best to worst put the paper's ``best`` kernels first and ``worst`` last."""
+    best = set(paper_ranking.loc[paper_ranking["place"] == "best", "kernel"])
+    worst = set(paper_ranking.loc[paper_ranking["place"] == "worst", "kernel"])
+    return set(order[: len(best)]) == best and set(order[len(order) - len(worst):]) == worst
+
+
+def _ranking_claim(recon: pd.DataFrame, scene: str, n: int, paper_ranking: pd.DataFrame) -> list:
+    """Figure 5: 1 when the paper's ranking holds for ``(scene, n)``, else 0; the other cases in the note."""
+    if not len(recon):
+        return []
+    order = ranking(recon, n, scene)
+    cases = recon[["n", "scene"]].drop_duplicates().itertuples(index=False)
+    held = [holds_ranking(ranking(recon, nn, sc), paper_ranking) for nn, sc in cases]
+    return [claim_row("figure5.ranking", paper_ranking["source"].iloc[0], 1.0,
+                      float(holds_ranking(order, paper_ranking)), 0.0, "absolute",
+                      f"{scene}, N = {n}: " + " < ".join(order) + f" (RMSE); the paper's ordering holds in "
+                      f"{sum(held)} of {len(held)} (scene, N) cases")]
+
+
+def learning_claims(t2: pd.DataFrame, t3: pd.DataFrame, eq36: tuple, recon: pd.DataFrame, scene: str, n: int,
+                    *, paper_table3: pd.DataFrame, paper_eq36: tuple, paper_stability: pd.Series,
+                    paper_ranking: pd.DataFrame) -> pd.DataFrame:
+    """Claims of Sections 5.1-5.2: Table 2 cells, Table 3, eq 36, the stable ``s_g``, the Figure 5 ranking.
+
+    Ours: ``t2`` (:func:`table2`, with the paper's Table 2 merged in), ``t3``
+    (:func:`recommend`), our eq 36 fit ``(a, b)``, ``recon``
+    (:func:`reconstruction_summary`) and the Figure 5 case ``(scene, n)``.
+    The paper's: the readers of :mod:`gpreport.paper_values` (``table3``,
+    ``eq36``, ``sg_stability``, ``figure5``). Tolerances: the constants above.
+    """
+    rows = (_table2_claims(t2) + _table3_claims(t3, paper_table3) + _eq36_claims(eq36, paper_eq36)
+            + _stability_claim(t2, paper_stability) + _ranking_claim(recon, scene, n, paper_ranking))
+    return claims_frame(rows)

@@ -13,6 +13,8 @@ import pandas as pd
 from gpcore.metrics import error_ratio_curves, relative_error
 from gpstudy.sh_study import METHODS, STATUS
 
+from .claims import claim_row, claims_frame
+
 __all__ = [
     "figure6_table",
     "samples_needed_table",
@@ -101,76 +103,110 @@ def reference_error_row(scene, reference, exact, n, targets) -> dict:
     }
 
 
-def sh_claims(fig6: pd.DataFrame, samples: pd.DataFrame, rotation: pd.DataFrame, paper: pd.DataFrame) -> pd.DataFrame:
-    """The Section 5.3 claims (paper value, ours, tolerance, verdict) from the three report tables.
+# Our tolerances on the Section 5.3 claims (the paper gives none).
+# E (eq 40) is a ratio of two small errors, so it moves a lot with the scenes: 50 % (relative).
+E_RELATIVE = 0.5
+# Sample counts, and their IPI / GP ratio: 25 % (relative), since our scenes are not the paper's.
+COUNT_RELATIVE = 0.25
+# "E increases with L": the Spearman rank correlation of E with L within 0.2 of 1,
+# which lets the scene-mean curve dip at a few L.
+RANK_CORRELATION = 0.2
+# "eq 35 equals the Wigner-D rotation": a relative difference of 1e-10, far above
+# double-precision rounding and far below any error in the rotation.
+ROTATION_EQUAL = 1e-10
+SOURCE = "Section 5.3"
 
-    ``paper`` holds the published numbers (``reports/paper_values/figure6.csv``:
-    ``quantity, target, L, method, value``). Tolerances: 50% (relative) on
-    ``E``, 25% on sample counts and their ratio; exact (0) on the qualitative
-    statements, which are encoded as a fraction or indicator equal to 1.
-    """
-    from .claims import verdict
 
-    mean6 = fig6[fig6["scene"] == "mean"].set_index(["target", "L"])
-    means = samples[samples["scene"] == "mean"].set_index(["target", "L"])
+def _at(table, target, L, col):
+    """``table[(target, L), col]`` of a table indexed by ``(target, L)``; NaN when absent or empty."""
+    key = (float(target), int(L))
+    return float(table.loc[key, col]) if key in table.index and pd.notna(table.loc[key, col]) else np.nan
+
+
+def _published_claims(mean6, means, samples, paper) -> list:
+    """The paper's numbers: E of IPI at (target, L), sample counts per method and their IPI / GP ratio."""
     rows = []
-
-    def add(claim, value, ours, tol, relative, note, decide=None):
-        v = decide(ours) if decide is not None else verdict(value, ours, tol, relative)
-        rows.append({"claim": claim, "source": "Section 5.3", "paper": value, "reproduced": ours,
-                     "tolerance": f"{tol:g}{' relative' if relative else ' absolute'}", "verdict": v, "note": note})
-
-    def at(table, target, L, col):
-        key = (float(target), int(L))
-        return float(table.loc[key, col]) if key in table.index and pd.notna(table.loc[key, col]) else np.nan
-
     for _, p in paper.iterrows():
         tgt, L = float(p["target"]), int(p["L"])
         if p["quantity"] == "E_ipi":
-            found = at(mean6, tgt, L, "scenes_found")
-            add(f"figure6.E_ipi.L{L}.Er{tgt:.1%}", float(p["value"]), at(mean6, tgt, L, "E_ipi"), 0.5, True,
-                f"mean over the {0 if np.isnan(found) else int(found)} scenes whose GP reached Er={tgt:.1%}")
-        elif p["quantity"] == "n":
+            found = _at(mean6, tgt, L, "scenes_found")
+            rows.append(claim_row(f"figure6.E_ipi.L{L}.Er{tgt:.1%}", SOURCE, p["value"], _at(mean6, tgt, L, "E_ipi"),
+                                  E_RELATIVE, "relative", f"mean over the {0 if np.isnan(found) else int(found)} "
+                                                           f"scenes whose GP reached Er={tgt:.1%}"))
+        else:
             m = p["method"]
-            found = at(means, tgt, L, f"scenes_found_{m}")
-            note = (f"L = {L} not in the table (table_degrees / lmax)" if np.isnan(found)
-                    else f"mean n over scenes, only when all found ({found:.0f} of {len(samples['scene'].unique()) - 1} found)")
-            add(f"samples.{m}.L{L}.Er{tgt:.1%}", float(p["value"]), at(means, tgt, L, f"n_{m}"), 0.25, True, note)
+            found = _at(means, tgt, L, f"scenes_found_{m}")
+            note = (f"L = {L} not in the table (table_degrees / lmax)" if np.isnan(found) else
+                    f"mean n over scenes, only when all found ({found:.0f} of "
+                    f"{len(samples['scene'].unique()) - 1} found)")
+            rows.append(claim_row(f"samples.{m}.L{L}.Er{tgt:.1%}", SOURCE, p["value"], _at(means, tgt, L, f"n_{m}"),
+                                  COUNT_RELATIVE, "relative", note))
     for (tgt, L), grp in paper[paper["quantity"] == "n"].groupby(["target", "L"]):
         val = grp.set_index("method")["value"]
         if {"gp", "ipi"} <= set(val.index):
-            add(f"samples.ratio_ipi_gp.L{int(L)}.Er{tgt:.1%}", float(val["ipi"] / val["gp"]),
-                at(means, tgt, L, "ratio_ipi_gp"), 0.25, True, "n_IPI / n_GP of the scene means")
+            rows.append(claim_row(f"samples.ratio_ipi_gp.L{int(L)}.Er{tgt:.1%}", SOURCE, float(val["ipi"] / val["gp"]),
+                                  _at(means, tgt, L, "ratio_ipi_gp"), COUNT_RELATIVE, "relative",
+                                  "n_IPI / n_GP of the scene means"))
+    return rows
+
+
+def _statement_claims(fig6, mean6, samples, paper) -> list:
+    """The paper's statements, each encoded as a number that is 1 when it holds (a fraction, an indicator)."""
+    rows = []
     per = samples[samples["scene"] != "mean"]
-    for (tgt, L), grp in per.groupby(["target", "L"]):
-        if int(L) != int(per["L"].max()):
-            continue
+    for (tgt, L), grp in per[per["L"] == per["L"].max()].groupby(["target", "L"]):
         ipi_ok = grp[grp["status_ipi"] == "found"]
-        fewer = (ipi_ok["status_gp"] == "below_n_min") | ((ipi_ok["status_gp"] == "found") & (ipi_ok["n_gp"] < ipi_ok["n_ipi"]))
-        add(f"samples.gp_fewer_than_ipi.L{int(L)}.Er{tgt:.1%}", 1.0, float(fewer.mean()) if len(ipi_ok) else np.nan,
-            0.0, False, f"fraction of the {len(ipi_ok)} scenes where IPI reached the target in which the GP needed fewer samples")
+        fewer = (ipi_ok["status_gp"] == "below_n_min") | ((ipi_ok["status_gp"] == "found")
+                                                          & (ipi_ok["n_gp"] < ipi_ok["n_ipi"]))
+        rows.append(claim_row(f"samples.gp_fewer_than_ipi.L{int(L)}.Er{tgt:.1%}", SOURCE, 1.0,
+                              float(fewer.mean()) if len(ipi_ok) else np.nan, 0.0, "absolute",
+                              f"fraction of the {len(ipi_ok)} scenes where IPI reached the target in which the GP "
+                              "needed fewer samples"))
     found = fig6[(fig6["scene"] != "mean") & (fig6["status"] == "found")]
-    frac = float((found["er_ipi"] > found["er_gp"]).mean()) if len(found) else np.nan
-    add("figure6.ipi_worse_than_gp", 1.0, frac, 0.0, False,
-        "fraction of (scene, L, target) with Er_IPI > Er_GP at the GP's n ('always larger')")
+    rows.append(claim_row("figure6.ipi_worse_than_gp", SOURCE, 1.0,
+                          float((found["er_ipi"] > found["er_gp"]).mean()) if len(found) else np.nan, 0.0,
+                          "absolute", "fraction of (scene, L, target) with Er_IPI > Er_GP at the GP's n "
+                                      "('always larger')"))
     for tgt, grp in mean6.reset_index().groupby("target"):
         g = grp.dropna(subset=["E_ipi"])
         rho = float(g["E_ipi"].rank().corr(g["L"].rank())) if len(g) > 2 else np.nan
-        add(f"figure6.E_increases_with_L.Er{tgt:.1%}", 1.0, rho, 0.2, False,
-            "Spearman rank correlation of the scene-mean E with L")
-    L30 = [at(mean6, t, 30, "E_ipi") for t in sorted(mean6.index.get_level_values(0).unique())]
-    ordered = float(np.all(np.diff(L30) > 0)) if len(L30) > 1 and not np.any(np.isnan(L30)) else np.nan
-    add("figure6.E_grows_with_target.L30", 1.0, ordered, 0.0, False, "E(0.3%) < E(0.7%) < E(1.5%) at L = 30")
-    if len(rotation):
-        diff = float(rotation[["rel_diff_eq35_vs_recursion", "rel_diff_eq35_vs_quadrature"]].to_numpy().max())
-        add("rotation.eq35_equals_wigner", 0.0, diff, 1e-10, False,
-            f"largest |c_eq35 - D(R) c*| / |c*| over L = {', '.join(map(str, rotation['L']))}")
-        last = rotation.iloc[-1]
-        speed = float(last["ms_per_rotation_recursion"] / last["ms_per_rotation_eq35"])
-        add(f"rotation.eq35_faster_than_wigner.L{int(last['L'])}", 1.0, speed, 0.0, False,
-            "time(Ivanic-Ruedenberg D(R) c) / time(eq 35); the paper claims > 1",
-            decide=lambda v: "not evaluated" if np.isnan(v) else ("reproduced" if v > 1 else "differs"))
-    return pd.DataFrame(rows)
+        rows.append(claim_row(f"figure6.E_increases_with_L.Er{tgt:.1%}", SOURCE, 1.0, rho, RANK_CORRELATION,
+                              "absolute", "Spearman rank correlation of the scene-mean E with L"))
+    targets = sorted(mean6.index.get_level_values(0).unique())
+    for L in sorted(paper.loc[paper["quantity"] == "E_ipi", "L"].unique()):  # where the paper gives E per target
+        E = [_at(mean6, t, L, "E_ipi") for t in targets]
+        ordered = float(np.all(np.diff(E) > 0)) if len(E) > 1 and not np.any(np.isnan(E)) else np.nan
+        rows.append(claim_row(f"figure6.E_grows_with_target.L{int(L)}", SOURCE, 1.0, ordered, 0.0, "absolute",
+                              " < ".join(f"E({t:.1%})" for t in targets) + f" at L = {int(L)}"))
+    return rows
+
+
+def _rotation_claims(rotation) -> list:
+    """Eq 35 equals the Wigner-D rotation (to rounding) and is faster than it at the largest L."""
+    if not len(rotation):
+        return []
+    diff = float(rotation[["rel_diff_eq35_vs_recursion", "rel_diff_eq35_vs_quadrature"]].to_numpy().max())
+    last = rotation.iloc[-1]
+    speed = float(last["ms_per_rotation_recursion"] / last["ms_per_rotation_eq35"])
+    return [claim_row("rotation.eq35_equals_wigner", SOURCE, 0.0, diff, ROTATION_EQUAL, "absolute",
+                      f"largest |c_eq35 - D(R) c*| / |c*| over L = {', '.join(map(str, rotation['L']))}"),
+            claim_row(f"rotation.eq35_faster_than_wigner.L{int(last['L'])}", SOURCE, 1.0, speed, 0.0, "greater",
+                      "time(Ivanic-Ruedenberg D(R) c) / time(eq 35); the paper claims > 1")]
+
+
+def sh_claims(fig6: pd.DataFrame, samples: pd.DataFrame, rotation: pd.DataFrame, paper: pd.DataFrame) -> pd.DataFrame:
+    """The Section 5.3 claims from the three report tables and the paper's numbers.
+
+    ``paper``: :func:`gpreport.paper_values.figure6` (``quantity, target, L,
+    method, value``). The published numbers are judged relatively (:data:`E_RELATIVE`,
+    :data:`COUNT_RELATIVE`); the qualitative statements are encoded as a
+    fraction or indicator that is 1 when the statement holds.
+    """
+    mean6 = fig6[fig6["scene"] == "mean"].set_index(["target", "L"])
+    means = samples[samples["scene"] == "mean"].set_index(["target", "L"])
+    rows = (_published_claims(mean6, means, samples, paper) + _statement_claims(fig6, mean6, samples, paper)
+            + _rotation_claims(rotation))
+    return claims_frame(rows)
 
 
 def study_summary(res, scenes) -> dict:
@@ -191,7 +227,7 @@ def study_summary(res, scenes) -> dict:
 
 
 def figure6_markdown(table: pd.DataFrame, paper: pd.DataFrame) -> str:
-    """Figure 6 numbers: the paper's L = 30 values beside ours, then the scene means at every L."""
+    """Figure 6 numbers: the paper's values of E beside ours, then the scene means at every L."""
     mean = table[table["scene"] == "mean"]
     lines = ["# Figure 6: E of IPI (and least squares) relative to the GP", "",
              "E = |Er_IPI - Er_GP| / Er_GP x 100 (eq 40) at the n where Er_GP reaches the target; "

@@ -1,12 +1,13 @@
 """Tables of the learning study (gpreport.learning_tables): Table 2, eq 36, Table 3 rule, claims."""
 
 import json
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
 
+from gpreport import paper_values
+from gpreport.claims import CLAIM_COLUMNS
 from gpreport.learning_tables import (
     eq36_fits,
     fit_power_law,
@@ -106,12 +107,13 @@ def test_power_law_fit_against_the_closed_form():
 
 
 def test_eq36_fits_of_the_paper_table2_do_not_give_its_eq36():
-    paper = pd.read_csv(Path(__file__).resolve().parent.parent / "reports/paper_values/table2.csv")
+    paper = paper_values.table2()
     empty = pd.DataFrame(columns=["kernel", "criterion", "n", "value_mean"])
-    fits = eq36_fits(empty, paper).set_index(["source", "fit_to"])
+    fits = eq36_fits(empty, paper, paper_values.eq36()).set_index(["source", "fit_to"])
     assert fits.loc[("paper Table 2", "mle"), "a"] == pytest.approx(-0.5106, abs=1e-3)
     assert fits.loc[("paper Table 2", "both"), "a"] == pytest.approx(-0.5607, abs=1e-3)
     assert np.isnan(fits.loc[("ours", "both"), "a"])  # no ks values of ours: no fit, no crash
+    assert tuple(fits.loc[("paper eq 36", "published"), ["a", "b"]]) == paper_values.eq36()
 
 
 def _learned(kernel, n, values):
@@ -163,12 +165,17 @@ def test_reconstruction_ranking_and_claims():
                         "paper_noise_ratio": 0.08} for c, v, p in (("mle", 1.45, 1.38), ("rmse", 1.7, 1.51))])
     t3 = pd.DataFrame([{"kernel": "kgd", "param": "sg", "value": 1.55, "noise_ratio": 0.1, "rule": "r", "note": ""}])
     paper3 = pd.DataFrame([{"kernel": "kgd", "param": "sg", "value": 1.5, "noise_ratio": 0.1}])
-    c = learning_claims(t2, t3, paper3, (-0.5, 1.0), summary, "arch", 4000).set_index("claim")
+    c = learning_claims(t2, t3, (-0.5, 1.0), summary, "arch", 4000, paper_table3=paper3,
+                        paper_eq36=paper_values.eq36(), paper_stability=paper_values.sg_stability(),
+                        paper_ranking=paper_values.figure5())
+    assert list(c.columns) == CLAIM_COLUMNS + ["note"] and set(c["comparison"]) == {"absolute"}
+    c = c.set_index("claim")
     assert c.loc["table2.kgd.N4000.mle.sg", "verdict"] == "reproduced"  # |1.45 - 1.38| <= 0.345
     assert c.loc["table3.kgd.sg", "verdict"] == "reproduced"
     assert c.loc["sg_near_1.5", "reproduced"] == pytest.approx(1.7) and c.loc["sg_near_1.5", "verdict"] == "differs"
     assert c.loc["eq36.a", "verdict"] == "reproduced" and c.loc["eq36.b", "verdict"] == "reproduced"
     assert c.loc["figure5.ranking", "verdict"] == "reproduced"
+    assert c.loc["table2.kgd.N4000.mle.sg", "reproduced"] == 1.45  # full precision, not rounded
     bad = rows.copy()
     bad.loc[0, "rmse"] = np.inf
     with pytest.raises(ValueError, match="non-finite reconstruction RMSE"):
@@ -190,3 +197,58 @@ def test_figure4_contours_the_excess_over_the_grid_optimum():
         excess_over_optimum("ll", np.full((2, 2), np.nan))
     with pytest.raises(ValueError, match="smallest RMSE"):
         excess_over_optimum("rmse", np.zeros((2, 2)))
+
+
+# ----------------------------------------------------------------------------- the paper's values come from the CSVs
+def _paper_copy(tmp_path, name, old, new):
+    """A copy of ``reports/paper_values/<name>`` with the one text ``old`` replaced by ``new``."""
+    text = (paper_values.PAPER_DIR / name).read_text()
+    assert text.count(old) == 1, (name, old)
+    path = tmp_path / name
+    path.write_text(text.replace(old, new))
+    return path
+
+
+def _claims_with(tmp_path, **changed):
+    """Learning claims of a small case, with paper values read from the repository or the ``changed`` copies."""
+    rows = pd.DataFrame([{"kernel": k, "n": 1000, "scene": "arch", "r": 0, "rmse": e, "rmse_sa": e}
+                         for k, e in (("ks", 3.0), ("kp0", 1.0), ("kp1", 2.0), ("kgd", 1.1))])
+    t2 = pd.DataFrame([{"kernel": "kgd", "n": 1000, "criterion": "mle", "param": "sg", "value_mean": 1.45,
+                        "noise_ratio_mean": 0.1, "datasets": 4, "flagged_value": 0, "flagged_noise_ratio": 0,
+                        "paper_value": np.nan, "paper_noise_ratio": np.nan}])
+    t3 = pd.DataFrame([{"kernel": k, "param": p, "value": v, "noise_ratio": 0.2, "rule": "r", "note": ""}
+                       for k, p, v in (("ks", "ls", np.nan), ("kp0", "ls", 0.5), ("kp1", "ls", 0.5),
+                                       ("kgd", "sg", 1.5))])
+    readers = {"table3": paper_values.table3, "eq36": paper_values.eq36, "sg_stability": paper_values.sg_stability,
+               "figure5": paper_values.figure5}
+    paper = {name: read(changed[name]) if name in changed else read() for name, read in readers.items()}
+    claims = learning_claims(t2, t3, (-0.5, 1.0), reconstruction_summary(rows), "arch", 1000,
+                             paper_table3=paper["table3"], paper_eq36=paper["eq36"],
+                             paper_stability=paper["sg_stability"], paper_ranking=paper["figure5"])
+    return claims.set_index("claim")
+
+
+def test_learning_claims_follow_the_paper_value_files(tmp_path):
+    base = _claims_with(tmp_path)
+    assert base.loc["eq36.a", "paper"] == -0.46 and base.loc["table3.kp0.ls", "paper"] == 0.4
+    assert base.loc["figure5.ranking", "verdict"] == "reproduced"  # kp0 < kgd < kp1 < ks
+    assert base.loc["sg_near_1.5", "verdict"] == "reproduced"  # |1.45 - 1.5| <= 0.1
+    changed = _claims_with(
+        tmp_path,
+        eq36=_paper_copy(tmp_path, "eq36.csv", "a,-0.46", "a,-0.52"),
+        table3=_paper_copy(tmp_path, "table3.csv", "kp0,ls,0.4", "kp0,ls,0.55"),
+        sg_stability=_paper_copy(tmp_path, "sg_stability.csv", "1.5,0.1", "1.7,0.1"),
+        figure5=_paper_copy(tmp_path, "figure5.csv", "kp0,best", "kp1,best"),
+    )
+    assert changed.loc["eq36.a", "paper"] == -0.52 and changed.loc["eq36.b", "paper"] == base.loc["eq36.b", "paper"]
+    assert changed.loc["table3.kp0.ls", "paper"] == 0.55
+    assert "sg_near_1.5" not in changed.index
+    assert changed.loc["sg_near_1.7", "paper"] == 1.7 and changed.loc["sg_near_1.7", "verdict"] == "differs"
+    assert changed.loc["figure5.ranking", "verdict"] == "differs"  # kgd and kp1 are no longer the two best
+
+
+def test_eq36_fits_show_the_published_values_of_the_file(tmp_path):
+    published = paper_values.eq36(_paper_copy(tmp_path, "eq36.csv", "b,0.56", "b,0.61"))
+    fits = eq36_fits(pd.DataFrame(columns=["kernel", "criterion", "n", "value_mean"]), paper_values.table2(),
+                     published).set_index(["source", "fit_to"])
+    assert tuple(fits.loc[("paper eq 36", "published"), ["a", "b"]]) == (-0.46, 0.61)

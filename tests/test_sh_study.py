@@ -11,7 +11,7 @@ import pytest
 from gpcore import kernels, metrics, sh, sh_gp, sh_lsq
 from gpcore.equirect import EquirectLookup, pixel_directions
 from gpcore.sphere import directions_from_angles, fibonacci_sphere
-from gpreport import claims, sh_tables
+from gpreport import claims, paper_values, sh_tables
 from gpstudy import sh_study
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -232,10 +232,14 @@ def test_tables_keep_unreached_targets(toy_study):
     assert ">200" in md and "0 of 2 found" in md
     rot = pd.DataFrame([{"L": 5, "rel_diff_eq35_vs_recursion": 1e-15, "rel_diff_eq35_vs_quadrature": 2e-15,
                          "ms_per_rotation_recursion": 2.0, "ms_per_rotation_eq35": 1.0}])
-    paper = pd.read_csv(ROOT / "reports" / "paper_values" / "figure6.csv")
+    paper = paper_values.figure6()
     cl = sh_tables.sh_claims(fig6, samples, rot, paper)
     assert set(cl["verdict"]) <= set(claims.VERDICTS)
-    assert set(claims.CLAIM_COLUMNS) <= set(cl.columns)
+    assert list(cl.columns) == claims.CLAIM_COLUMNS + ["note"]
+    kinds = cl.set_index("claim")["comparison"]
+    assert (kinds[kinds.index.str.startswith(("figure6.E_ipi", "samples.gp.", "samples.ratio"))] == "relative").all()
+    assert kinds["rotation.eq35_faster_than_wigner.L5"] == "greater"  # 2 ms / 1 ms > 1
+    assert cl.loc[cl["claim"] == "rotation.eq35_faster_than_wigner.L5", "verdict"].item() == "reproduced"
     # the paper's L = 30 / L = 50 rows cannot be evaluated at lmax = 5: said so, not dropped
     assert (cl[cl["claim"].str.startswith("figure6.E_ipi.L30")]["verdict"] == "not evaluated").all()
     assert cl.loc[cl["claim"] == "rotation.eq35_equals_wigner", "verdict"].item() == "reproduced"
@@ -243,6 +247,24 @@ def test_tables_keep_unreached_targets(toy_study):
     assert "18.5" in text and "215" in text
     fig = sh_tables.figure6_plot(fig6, paper)
     assert len(fig.axes) == 2
+
+
+def test_sh_claims_follow_the_paper_value_file(toy_study, tmp_path):
+    res, scenes = toy_study
+    fig6, samples = sh_tables.figure6_table(res, scenes), sh_tables.samples_needed_table(res, scenes, [2, 5])
+    rot = pd.DataFrame([{"L": 5, "rel_diff_eq35_vs_recursion": 1e-15, "rel_diff_eq35_vs_quadrature": 2e-15,
+                         "ms_per_rotation_recursion": 1.0, "ms_per_rotation_eq35": 2.0}])
+    text = (paper_values.PAPER_DIR / "figure6.csv").read_text()
+    # the paper's E values moved to L = 4 (within the toy's lmax), one of them changed; a count changed
+    changed = text.replace("0.003,30,ipi,18.5", "0.003,4,ipi,20.5").replace(",30,ipi,", ",4,ipi,")
+    changed = changed.replace("0.007,50,gp,3300", "0.007,50,gp,3600")
+    (tmp_path / "figure6.csv").write_text(changed)
+    cl = sh_tables.sh_claims(fig6, samples, rot, paper_values.figure6(tmp_path / "figure6.csv")).set_index("claim")
+    assert cl.loc["figure6.E_ipi.L4.Er0.3%", "paper"] == 20.5 and "figure6.E_ipi.L30.Er0.3%" not in cl.index
+    assert "figure6.E_grows_with_target.L4" in cl.index and "figure6.E_grows_with_target.L30" not in cl.index
+    assert cl.loc["samples.gp.L50.Er0.7%", "paper"] == 3600
+    assert cl.loc["samples.ratio_ipi_gp.L50.Er0.7%", "paper"] == pytest.approx(5000 / 3600)
+    assert cl.loc["rotation.eq35_faster_than_wigner.L5", "verdict"] == "differs"  # eq 35 slower here
 
 
 # ----------------------------------------------------------------------------- the smoke workflow

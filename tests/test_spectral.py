@@ -369,11 +369,3 @@ def test_gauss_legendre_rule(n):
         assert w @ (p * p) == pytest.approx(2 / (2 * l + 1), rel=1e-12)   # degree 2l <= 2n - 2
         assert abs(w @ (p * special.eval_legendre(n, x))) < 1e-13       # degree l + n <= 2n - 1
 
-
-def test_paper_slope_values():
-    from gpcore import spectral
-
-    assert spectral.paper_slope(make("kgd", sg=1.3))["paper_beta"] == pytest.approx(2.6)
-    assert spectral.paper_slope(make("kp0", ls=0.4))["paper_beta"] == 3.0
-    assert spectral.paper_slope(make("kp1", ls=0.4))["paper_beta"] == 5.0
-    assert spectral.paper_slope(make("ks", ls=0.4))["paper_beta"] == np.inf

@@ -98,6 +98,7 @@ rule eq36:
     input:
         table2="reports/table2.csv",
         paper=os.path.join(PAPER_DIR, "table2.csv"),
+        paper_eq36=os.path.join(PAPER_DIR, "eq36.csv"),
     output:
         csv="reports/eq36.csv",
         md="reports/eq36.md",
@@ -202,6 +203,9 @@ rule claims_learning:
         eq36="results/learning/eq36.json",
         figure5="reports/figure5_rmse.csv",
         paper_table3=os.path.join(PAPER_DIR, "table3.csv"),
+        paper_eq36=os.path.join(PAPER_DIR, "eq36.csv"),
+        paper_sg_stability=os.path.join(PAPER_DIR, "sg_stability.csv"),
+        paper_figure5=os.path.join(PAPER_DIR, "figure5.csv"),
     output:
         "reports/claims_learning.csv",
     params:

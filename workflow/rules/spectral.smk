@@ -23,6 +23,8 @@ rule figure1:
 
 
 rule figure3:
+    input:
+        paper=os.path.join(workflow.basedir, "reports", "paper_values", "figure3.csv"),
     output:
         png=report("reports/figure3.png", caption="../report/figure3.rst", category="Spectral analysis"),
         csv="reports/figure3.csv",

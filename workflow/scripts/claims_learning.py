@@ -1,15 +1,19 @@
-"""Claims of Sections 5.1-5.2 (Table 2 cells, Table 3, eq 36, Figure 5 ranking, sg near 1.5)."""
+"""Claims of Sections 5.1-5.2 (Table 2 cells, Table 3, eq 36, Figure 5 ranking, the stable s_g)."""
 import json
 
 import pandas as pd
 
+from gpreport import paper_values
 from gpreport.learning_tables import learning_claims
 from gpstudy.io import atomic_write_text, script_logging
 
 log = script_logging(snakemake)
 i, p = snakemake.input, snakemake.params
 eq = json.loads(open(i.eq36).read())
-claims = learning_claims(pd.read_csv(i.table2), pd.read_csv(i.table3), pd.read_csv(i.paper_table3),
-                         (eq["a"], eq["b"]), pd.read_csv(i.figure5), p.scene, p.n)
+claims = learning_claims(pd.read_csv(i.table2), pd.read_csv(i.table3), (eq["a"], eq["b"]), pd.read_csv(i.figure5),
+                         p.scene, p.n, paper_table3=paper_values.table3(i.paper_table3),
+                         paper_eq36=paper_values.eq36(i.paper_eq36),
+                         paper_stability=paper_values.sg_stability(i.paper_sg_stability),
+                         paper_ranking=paper_values.figure5(i.paper_figure5))
 atomic_write_text(snakemake.output[0], claims.to_csv(index=False))
 log.info("%d claims: %s", len(claims), claims["verdict"].value_counts().to_dict())

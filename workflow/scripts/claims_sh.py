@@ -1,11 +1,12 @@
 """Claims fragment of the SH study: the paper's Section 5.3 numbers and statements against ours."""
 import pandas as pd
 
-from gpreport import sh_tables
+from gpreport import paper_values, sh_tables
 from gpstudy.io import atomic_write_text, script_logging
 
 log = script_logging(snakemake)
 i = snakemake.input
-claims = sh_tables.sh_claims(pd.read_csv(i.figure6), pd.read_csv(i.samples), pd.read_csv(i.rotation), pd.read_csv(i.paper))
+claims = sh_tables.sh_claims(pd.read_csv(i.figure6), pd.read_csv(i.samples), pd.read_csv(i.rotation),
+                            paper_values.figure6(i.paper))
 atomic_write_text(snakemake.output[0], claims.to_csv(index=False))
 log.info("SH claims: %s", claims["verdict"].value_counts().to_dict())
