@@ -119,7 +119,6 @@ rule sh_reference_error:
         csv="reports/sh_reference_error.csv",
         md=report("reports/sh_reference_error.md", caption="../report/sh_reference_error.rst", category="SH study"),
     params:
-        scenes=SCENES,
         targets=SH["targets"],
     log:
         "logs/sh_reference_error/sh_reference_error.log",

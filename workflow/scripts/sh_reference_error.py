@@ -7,9 +7,10 @@ from gpstudy.io import atomic_write_text, script_logging
 
 log = script_logging(snakemake)
 rows = []
-for scene, path in zip(snakemake.params.scenes, snakemake.input):
-    ref = np.load(path)
-    rows.append(sh_tables.reference_error_row(scene, ref["coefficients"], ref["exact"], ref["n"], snakemake.params.targets))
+for path in snakemake.input:  # each reference file names its scene
+    with np.load(path) as ref:
+        rows.append(sh_tables.reference_error_row(str(ref["scene"]), ref["coefficients"], ref["exact"], ref["n"],
+                                                  snakemake.params.targets))
 table = pd.DataFrame(rows)
 atomic_write_text(snakemake.output.csv, table.to_csv(index=False))
 atomic_write_text(snakemake.output.md, "# Error of the QMC reference coefficients\n\n" + table.to_markdown(index=False, floatfmt=".3g") + "\n")
