@@ -1,119 +1,95 @@
-"""Local models of a lattice search's final stencil: the model start and the polish.
+"""Local models of a lattice search's stencil: the model start and the polish.
 
-Helpers of :func:`gpstudy.search.lattice_search`. Coordinates are in units of a
-lattice step ``h`` around a centre ``c``; ``f(s, q)`` is search ``s``'s
-memoised objective at lattice point ``q`` (``KeyError`` when not evaluated).
+Helpers of :func:`gpstudy.search.lattice_search`; they act on its
+:class:`~gpstudy.search.Search` objects and read and extend its
+:class:`~gpstudy.search.Memo`. Coordinates are in units of a lattice step ``h``
+around a centre ``c``; a model reads the search's memoised objective at the
+lattice points around ``c`` (NaN where not evaluated).
 """
 
 from __future__ import annotations
 
+from functools import partial
+
 import numpy as np
 
 
-def polish_searches(run, f, lattice, groups, polish, centres, results, ftols, final_step, atol):
+def polish_searches(memo, lattice, searches, atol):
     """Off-lattice steps to the minima of two local models of the final stencil; the best point wins.
 
-    Coordinates ``x`` in units of the search's last step ``h`` around its
-    centre ``c`` (its compass and completion stencils are evaluated). Both
-    models are a sum of one polynomial per axis plus, in 2-D, a cross term
-    ``A_12 x_1 x_2``:
+    Applies to the searches with ``polish`` set that converged without
+    stopping flat. Coordinates ``x`` in units of the search's final step ``h``
+    around its last lattice centre ``c`` (its compass and completion stencils
+    are evaluated). Both models are a sum of one polynomial per axis plus, in
+    2-D, a cross term ``A_12 x_1 x_2``:
 
     * quadratic: the parabola through ``c - h e_k, c, c + h e_k`` per axis;
     * axis polynomial: the polynomial through every known ``c + j h e_k``,
-      ``j = -2 .. 2`` (degree up to 4). The likelihood is skewed along
-      ``ln l_s`` (ks, N = 2000, arch: ``-9.30`` and ``-6.17`` nats at
-      ``-h`` and ``+h`` from the optimum), so the parabola's vertex lands up to
-      0.1 h off -- 0.1 nats at that curvature -- and the higher degree removes
-      most of it. Where it does not (a profile a quartic fits badly), the
-      quadratic candidate still stands.
+      ``j = -2 .. 2`` (degree up to 4). On an objective skewed along an axis
+      the parabola's vertex lands off the minimum, and the higher degree
+      removes most of that. Where it does not (a profile a quartic fits
+      badly), the quadratic candidate still stands.
 
     ``A_12 = (f_q - m_axes(q)) s_1 s_2`` from the corner ``q = c + h (s_1, s_2)``
     towards the separable vertex for the quadratic model, the mean of that over
     every known corner for the axis polynomial (two opposite corners cancel
-    the mixed cubic terms). Each
-    model's minimum in the box ``|x_k| <= 1`` (Newton iterations on the model;
-    if the model is not convex at ``c``, each convex axis takes its own vertex
-    clipped to 1/2) is a candidate when the model predicts more than ``ftols[s]
-    |f(c)|`` of improvement. The axis-polynomial candidate is evaluated first;
-    the quadratic one only where the first came out more than ``atol`` above its
-    model's prediction (the model did not hold there). The best of the centre
-    and the candidates is the result (``polished`` when a candidate won).
+    the mixed cubic terms). Each model's minimum in the box ``|x_k| <= 1``
+    (Newton iterations on the model; if the model is not convex at ``c``, each
+    convex axis takes its own vertex clipped to 1/2) is a candidate when the
+    model predicts more than ``ftol |f(c)|`` of improvement. The
+    axis-polynomial candidate is evaluated first; the quadratic one only where
+    the first came out more than ``atol`` above its model's prediction (the
+    model did not hold there). The best of the centre and the candidates is
+    where the search ends (``polished_point`` when a candidate won).
     """
-    known = _known_values(f)
-
     pending = {}
-    for s, r in enumerate(results):
-        if groups[s] not in polish or not r.converged or r.stopped_flat:
-            continue
-        c, h = centres[s], final_step[s]
-        candidates = _model_candidates(lattice, lambda q: known(s, q), c, h, ftols[s])
-        if candidates:
-            pending[s] = (c, h, candidates)
-    # the axis-polynomial candidate first; the quadratic one only where the first missed its prediction
+    for s in searches:
+        if s.polish and s.converged and not s.stopped_flat:
+            candidates = _model_candidates(lattice, partial(memo.known, s), s.centre, s.final_step, s.ftol)
+            if candidates:
+                pending[s] = candidates
     for attempt in (0, 1):
-        requests, askers, predicted = {}, {}, {}
-        for s, (c, h, candidates) in pending.items():
-            if attempt < len(candidates):
-                x, pred = candidates[attempt]
-                q = tuple(float(ci + xi * h) for ci, xi in zip(c, x))
-                requests.setdefault(q, set()).add(groups[s])
-                askers.setdefault(q, []).append(s)
-                predicted[s] = (q, pred)
-        run(requests, askers)
-        for s, (q, pred) in predicted.items():
-            results[s].polls += 1
-            fq = f(s, q)
-            if fq < f(s, centres[s]):
-                centres[s] = q
-                results[s].polished = True
-            if fq <= pred + atol:  # the model held: its minimum is the answer
+        tries = {s: candidates[attempt] for s, candidates in pending.items() if attempt < len(candidates)}
+        points = {s: tuple(float(ci + xi * s.final_step) for ci, xi in zip(s.centre, x))
+                  for s, (x, _) in tries.items()}
+        memo.evaluate({s: [q] for s, q in points.items()})
+        for s, (_, predicted) in tries.items():
+            s.polls += 1
+            fq = memo.value(s, points[s])
+            if fq < memo.value(s, s.point):
+                s.polished_point = points[s]
+            if fq <= predicted + atol:  # the model held: its minimum is the answer
                 del pending[s]
 
 
-def _known_values(f):
-    """``known(s, q)``: search ``s``'s memoised objective at ``q``, NaN where not evaluated."""
-    def known(s, q):
-        try:
-            return f(s, q)
-        except KeyError:
-            return np.nan
-
-    return known
-
-
-def start_from_models(run, f, lattice, groups, centres, results, ftols, min_steps):
-    """Move each search from its best coarse point to its coarse model's minimum; return the start steps.
+def start_from_models(memo, lattice, searches):
+    """Move each search from its best coarse point to its coarse model's minimum; begin its polling.
 
     The models of :func:`_model_candidates` on the coarse grid (step ``H``) put
     the minimum within a coarse cell; the point nearest to it on the lattice of
     step ``H / 4`` is evaluated and taken when better, and those searches start
     polling at ``H / 4`` instead of ``H / 2`` (one level fewer). Searches whose
-    final step is coarser than ``H / 4`` keep ``H / 2``.
+    final step is coarser than ``H / 4`` start at their best coarse point with
+    ``H / 2``.
     """
     H, fine = lattice.coarse_step, lattice.coarse_step // 4
-
-    known = _known_values(f)
-
-    steps, requests, askers, moved = [], {}, {}, {}
-    for s in range(len(centres)):
-        if fine < min_steps[s]:
-            steps.append(H // 2)
+    moves = {}
+    for s in searches:
+        if fine < s.min_step:
             continue
-        steps.append(fine)
-        cands = _model_candidates(lattice, lambda q: known(s, q), centres[s], H, ftols[s])
-        if not cands:
+        candidates = _model_candidates(lattice, partial(memo.known, s), s.centre, H, s.ftol)
+        if not candidates:
             continue
-        q = tuple(int(ci + round(xi * H / fine) * fine) for ci, xi in zip(centres[s], cands[0][0]))
-        if q != centres[s] and lattice.inside(q):
-            moved[s] = q
-            requests.setdefault(q, set()).add(groups[s])
-            askers.setdefault(q, []).append(s)
-    run(requests, askers)
-    for s, q in moved.items():
-        results[s].polls += 1
-        if f(s, q) < f(s, centres[s]):
-            centres[s] = q
-    return steps
+        q = tuple(int(ci + round(xi * H / fine) * fine) for ci, xi in zip(s.centre, candidates[0][0]))
+        if q != s.centre and lattice.inside(q):
+            moves[s] = q
+    memo.evaluate({s: [q] for s, q in moves.items()})
+    for s, q in moves.items():
+        s.polls += 1
+        if memo.value(s, q) < memo.value(s, s.centre):
+            s.centre = q
+    for s in searches:
+        s.begin(fine if fine >= s.min_step else H // 2)
 
 
 def _model_candidates(lattice, value, c, h, ftol):
@@ -205,6 +181,7 @@ def _model_minimum(polys, a12, iterations=20):
 
 
 def shifted(p, axis, step):
+    """The index tuple ``p`` moved by ``step`` along ``axis``."""
     q = list(p)
     q[axis] += step
     return tuple(q)

@@ -1,17 +1,17 @@
 """Many bounded pattern searches that share every evaluation, on one nested lattice.
 
-The learner of :mod:`gpstudy.learning` minimises one objective per (dataset,
-criterion) -- dozens of them -- over the same box, and evaluating *one* point
-gives the objective of *every* dataset at once (one factorisation of ``K +
-sn'^2 I`` serves them all). This module is the generic part: it knows nothing
-of GPs.
+Many searches minimise different objectives over the same box, and one
+evaluation at a point gives the objectives of every search of a *group* at
+once: the caller's ``evaluate`` returns one vector per ``(point, group)``,
+one entry per search of the group. Running the searches together lets each
+point be evaluated once however many searches ask for it.
 
-Lattice. The box ``[lower, upper]`` (given in whatever coordinates the caller
-searches in; the learner uses ``ln`` of the hyperparameters) is cut into a
-coarse grid of ``grid[k]`` points per axis, bounds included; each of ``levels``
-halvings of the step nests a finer lattice inside the coarser one. Points are
-integer index tuples on the finest lattice, so two searches asking for "the
-same" point ask for exactly the same key and it is evaluated once.
+Lattice. The box ``[lower, upper]`` (in whatever coordinates the caller
+searches in) is cut into a coarse grid of ``grid[k]`` points per axis, bounds
+included; each of ``levels`` halvings of the step nests a finer lattice inside
+the coarser one. Points are integer index tuples on the finest lattice, so two
+searches asking for "the same" point ask for exactly the same key and it is
+evaluated once.
 
 Search (compass / pattern search on the lattice, Torczon 1997; Kolda, Lewis,
 Torczon 2003). Every search starts at its best point of the coarse grid with
@@ -24,24 +24,35 @@ de-duplicates them, evaluates the missing ones in one call of ``evaluate``
 and memoises everything. Because lattices nest, searches whose optima are
 close poll the same points and share their cost.
 
-The result of a search records where it ended, its value, how many point
-values it read (``polls``) and how many new evaluations it caused (shared ones
-split between the searches that asked), whether it hit a bound per axis, the
-spread of the objective over its final stencil (0 for a flat objective), and
-the evaluation time attributed to it.
+Pieces. :class:`Search` is one search's state (centre, step, phase) and its
+counters; :class:`Memo` holds every evaluated ``(point, group)``, evaluates
+only what is missing and attributes each new evaluation, and its time, to the
+searches that asked for it; :func:`lattice_search` is the driver. The local
+models of a search's stencil (the model start and the polish) are in
+:mod:`gpstudy.polish`.
+
+The result of a search (:class:`SearchResult`) records where it ended, its
+value, how many point values it read (``polls``) and how many new evaluations
+it caused (shared ones split between the searches that asked), whether it hit
+a bound per axis, the spread of the objective over its final stencil per axis
+(0 for a flat objective), and the evaluation time attributed to it.
 """
 
 from __future__ import annotations
 
 import itertools
 import time
+from collections.abc import Collection, Hashable, Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from .polish import polish_searches, shifted, start_from_models
 
-__all__ = ["Lattice", "SearchResult", "SearchOutcome", "lattice_search"]
+__all__ = ["Lattice", "Memo", "Search", "SearchOptions", "SearchOutcome", "SearchResult", "lattice_search"]
+
+#: phases of a :class:`Search`
+COMPASS, COMPLETION, DONE = "compass", "completion", "done"
 
 
 @dataclass(frozen=True)
@@ -105,58 +116,21 @@ class Lattice:
         idx = np.asarray(index)
         return bool(np.all(idx >= 0) and np.all(idx <= self.size))
 
+    def neighbours(self, index, step) -> list:
+        """The compass stencil ``index +- step e_k`` that lies in the box, axis by axis."""
+        return [q for k in range(self.ndim) for q in (shifted(index, k, -step), shifted(index, k, step))
+                if self.inside(q)]
+
     def nearest(self, coords) -> tuple:
         """Index tuple of the lattice point nearest to box coordinates ``coords`` (clipped to the box)."""
         idx = np.rint((np.asarray(coords, float) - np.asarray(self.lower, float)) / self.unit)
         return tuple(int(i) for i in np.clip(idx, 0, self.size))
 
 
-@dataclass
-class SearchResult:
-    """Where one search ended and how it got there (see the module docstring)."""
+@dataclass(frozen=True)
+class SearchOptions:
+    """How the searches run; every field is also a keyword of :func:`lattice_search`.
 
-    index: tuple
-    value: float
-    polls: int = 0
-    evaluations: float = 0.0
-    seconds: float = 0.0
-    rounds: int = 0
-    converged: bool = False
-    stopped_flat: bool = False
-    polished: bool = False
-    at_lower: tuple = ()
-    at_upper: tuple = ()
-    stencil_spread: float = np.nan
-    stencil: list = field(default_factory=list)
-
-
-@dataclass
-class SearchOutcome:
-    """All searches' results plus the shared memo ``{(point, group): values}``."""
-
-    results: list
-    memo: dict
-    rounds: int
-    unique_points: int
-    seconds: float
-
-
-def lattice_search(evaluate, lattice: Lattice, groups, columns, *, ftol=1e-10, max_rounds=200,
-                   start=None, jump=True, flat_rtol=0.0, polish=(), polish_atol=0.0, min_step=None,
-                   model_start=False, progress=None) -> SearchOutcome:
-    """Run ``len(groups)`` pattern searches sharing every evaluation; minimise.
-
-    Parameters
-    ----------
-    evaluate : callable
-        ``evaluate(requests) -> {(point, group): values}`` where ``requests`` is a
-        dict ``{point: set(groups)}``; ``values`` is a 1-d float array indexed by
-        ``columns`` (the objectives of every search of that group at that point).
-        Must return finite values for every requested pair (use ``inf`` for a
-        point that cannot be evaluated; it is never chosen unless all are).
-    lattice : Lattice
-    groups, columns : sequences of equal length
-        Search ``s`` minimises ``values[(point, groups[s])][columns[s]]``.
     ftol : float or dict
         A move needs an improvement larger than ``ftol * |f(centre)|``; a dict
         gives one value per group.
@@ -173,198 +147,371 @@ def lattice_search(evaluate, lattice: Lattice, groups, columns, *, ftol=1e-10, m
         ``{group: step}`` (a power of 2 in finest-lattice units, default 1):
         searches of that group stop once their step would drop below it, i.e.
         they use a coarser final lattice.
-    polish : collection of groups
-        Searches of these groups, once converged, poll a completion stencil
-        (both corners on the diagonal through the separable vertex) -- a better point there means
-        the compass stopped across a tilted valley, and the search resumes from
-        it -- then end with off-lattice steps to the minima of two local models
-        (:func:`gpstudy.polish.polish_searches`; ``polished`` when one improved). Their result
-        ``index`` is then a tuple of floats, while the bound flags and the
-        stencil refer to the last lattice centre.
     model_start : bool
         After the coarse grid, move each search to the lattice point (step
         ``H / 4`` of the coarse step ``H``) nearest to the minimum of its
-        coarse-grid model (:func:`gpstudy.polish.start_from_models`) and start polling at ``H / 4``:
-        one level fewer (N = 2000, MLE: 7-20 % fewer factorisations for ks, kp0,
-        kp1; kgd, whose coarse models are poorer, 7 % more).
+        coarse-grid model (:func:`gpstudy.polish.start_from_models`) and start
+        polling at ``H / 4``: one level fewer.
+    polish : collection of groups
+        Searches of these groups, once converged, poll a completion stencil
+        (both corners on the diagonal through the separable vertex) -- a better
+        point there means the compass stopped across a tilted valley, and the
+        search resumes from it -- then end with off-lattice steps to the minima
+        of two local models (:func:`gpstudy.polish.polish_searches`;
+        ``polished`` when one improved). Their result ``index`` is then a tuple
+        of floats, while the bound flags and the stencil refer to the last
+        lattice centre.
     polish_atol : float
         The second (quadratic) polish candidate is evaluated only where the
         first (axis-polynomial) one came out more than this above its model's
         prediction (objective units).
-    progress : callable, optional
-        ``progress(round, active_searches, new_points)`` after each round.
-    start : sequence of index tuples, optional
-        Start points (default: each search's best coarse-grid point, found by
-        evaluating the coarse grid for every group first).
     """
-    groups, columns = list(groups), [int(c) for c in columns]
-    if len(groups) != len(columns) or not groups:
-        raise ValueError(f"groups and columns must be non-empty and of equal length, got {len(groups)}, {len(columns)}")
-    tol = dict(ftol) if isinstance(ftol, dict) else {g: ftol for g in set(groups)}
-    if set(groups) - set(tol) or not all(t >= 0 for t in tol.values()):
-        raise ValueError(f"ftol must be >= 0 (one value, or one per group of {sorted(set(groups))}), got {ftol!r}")
-    ftols = [float(tol[g]) for g in groups]
-    ms = dict(min_step or {})
-    if any(int(v) != v or v < 1 or (int(v) & (int(v) - 1)) for v in ms.values()):
-        raise ValueError(f"min_step values must be powers of 2 >= 1, got {min_step!r}")
-    min_steps = [int(ms.get(g, 1)) for g in groups]
-    S = len(groups)
-    memo: dict = {}
-    results = [SearchResult(index=(), value=np.inf) for _ in range(S)]
-    t_start = time.perf_counter()
 
-    def run(requests: dict, askers: dict):
-        """Evaluate what is not memoised; split the time and count among the askers."""
-        todo = {p: {g for g in gs if (p, g) not in memo} for p, gs in requests.items()}
-        todo = {p: gs for p, gs in todo.items() if gs}
-        if not todo:
+    ftol: float | Mapping = 1e-10
+    max_rounds: int = 200
+    flat_rtol: float = 0.0
+    jump: bool = True
+    min_step: Mapping | None = None
+    model_start: bool = False
+    polish: Collection = ()
+    polish_atol: float = 0.0
+
+    def __post_init__(self):
+        steps = dict(self.min_step or {})
+        if any(int(v) != v or v < 1 or (int(v) & (int(v) - 1)) for v in steps.values()):
+            raise ValueError(f"min_step values must be powers of 2 >= 1, got {self.min_step!r}")
+
+    def searches(self, groups, columns) -> list:
+        """One :class:`Search` per ``(groups[s], columns[s])``, with its group's settings."""
+        groups, columns = list(groups), [int(c) for c in columns]
+        if len(groups) != len(columns) or not groups:
+            raise ValueError(
+                f"groups and columns must be non-empty and of equal length, got {len(groups)}, {len(columns)}"
+            )
+        tol = dict(self.ftol) if isinstance(self.ftol, Mapping) else {g: self.ftol for g in set(groups)}
+        if set(groups) - set(tol) or not all(t >= 0 for t in tol.values()):
+            raise ValueError(
+                f"ftol must be >= 0 (one value, or one per group of {sorted(set(groups))}), got {self.ftol!r}"
+            )
+        steps = dict(self.min_step or {})
+        return [Search(g, c, ftol=float(tol[g]), min_step=int(steps.get(g, 1)), polish=g in self.polish,
+                       flat_rtol=self.flat_rtol) for g, c in zip(groups, columns)]
+
+
+@dataclass(eq=False)
+class Search:
+    """One pattern search: what it minimises, where it stands, and what it has cost.
+
+    The search minimises entry ``column`` of its ``group``'s values. Its
+    ``phase`` is ``"compass"`` (polling ``centre +- step e_k``),
+    ``"completion"`` (converged; polls the completion stencil once before
+    the polish) or ``"done"``. ``final_step`` is the step of the last compass
+    poll that found no better point (the final lattice step once converged) and
+    ``last_stencil`` that poll's points. ``polished_point`` is the off-lattice
+    point the polish moved to, if any; ``centre`` stays the last lattice
+    centre. Compared by identity, so that a search can key a dict.
+    """
+
+    group: Hashable
+    column: int
+    ftol: float
+    min_step: int = 1
+    polish: bool = False
+    flat_rtol: float = 0.0
+    centre: tuple = ()
+    step: int = 0
+    final_step: int = 1
+    phase: str = COMPASS
+    last_stencil: list = field(default_factory=list)
+    polished_point: tuple | None = None
+    polls: int = 0
+    evaluations: float = 0.0
+    seconds: float = 0.0
+    rounds: int = 0
+    converged: bool = False
+    stopped_flat: bool = False
+
+    @property
+    def active(self) -> bool:
+        return self.phase != DONE
+
+    @property
+    def polished(self) -> bool:
+        return self.polished_point is not None
+
+    @property
+    def point(self) -> tuple:
+        """Where the search stands: the polish point if there is one, else the lattice centre."""
+        return self.centre if self.polished_point is None else self.polished_point
+
+    def begin(self, step: int):
+        """Start polling around ``centre`` at ``step``; a step below ``min_step`` means done (converged)."""
+        self.step, self.final_step = step, max(1, step)
+        self.phase = COMPASS if step >= self.min_step else DONE
+        self.converged = self.phase == DONE
+
+    def poll_points(self, lattice: Lattice, memo: Memo) -> list:
+        """This round's poll: the compass stencil, or the completion stencil in that phase."""
+        if self.phase == COMPLETION:
+            return self._completion_stencil(lattice, memo)
+        return lattice.neighbours(self.centre, self.step)
+
+    def take_poll(self, poll: list, memo: Memo):
+        """Move to the best point of ``poll`` if it improves enough; else halve the step or finish."""
+        self.polls += len(poll)
+        self.rounds += 1
+        fc = memo.value(self, self.centre)
+        vals = np.array([memo.value(self, q) for q in poll])
+        if poll:
+            best = int(np.argmin(vals))
+            if vals[best] < fc - self.ftol * abs(fc):
+                self._move(poll[best])
+                return
+        if self.phase == COMPLETION:
+            self.phase = DONE
             return
+        self._halve(poll, vals, fc)
+
+    def _move(self, point):
+        """A better point: move there. Found by the completion stencil, it means the compass stopped
+        across a tilted valley: resume compass polling at the final step."""
+        self.centre = point
+        if self.phase == COMPLETION:
+            self.phase, self.step, self.converged = COMPASS, self.final_step, False
+
+    def _halve(self, poll, vals, fc):
+        """No better point: halve the step; converged below ``min_step`` or on a flat poll."""
+        self.last_stencil = poll
+        self.final_step = self.step
+        self.step //= 2
+        flat = bool(poll) and self.flat_rtol > 0 and bool(np.max(np.abs(vals - fc)) <= self.flat_rtol * abs(fc))
+        if self.step < self.min_step or flat:
+            self.converged, self.stopped_flat = True, flat
+            self.phase = COMPLETION if self.polish and not flat else DONE
+
+    def _completion_stencil(self, lattice, memo) -> list:
+        """Both corners on the diagonal through the separable vertex (2-D only; nothing otherwise).
+
+        The separable vertex lies, per axis, on the downhill side of the
+        centre's compass poll at ``final_step``; the corners ``c + h (s_1,
+        s_2)`` towards it and away from it are the ones a tilted valley can
+        make better than every axis neighbour.
+        """
+        if lattice.ndim != 2:
+            return []
+        p, h = self.centre, self.final_step
+        slope = np.zeros(lattice.ndim)
+        for k in range(lattice.ndim):
+            lo, hi = shifted(p, k, -h), shifted(p, k, h)
+            if lattice.inside(lo) and lattice.inside(hi):
+                slope[k] = memo.value(self, hi) - memo.value(self, lo)
+        sign = np.where(slope > 0, -1, 1)
+        corners = (tuple(int(c + si * h) for c, si in zip(p, sign)), tuple(int(c - si * h) for c, si in zip(p, sign)))
+        return [q for q in corners if lattice.inside(q)]
+
+    def result(self, lattice: Lattice, memo: Memo) -> SearchResult:
+        """The :class:`SearchResult` of this search as it stands."""
+        c, value = self.centre, memo.value(self, self.point)
+        spread = tuple(max((abs(memo.value(self, q) - value) for q in self.last_stencil if q[k] != c[k]),
+                           default=np.nan) for k in range(lattice.ndim))
+        return SearchResult(
+            group=self.group, column=self.column, index=self.point, value=value, polls=self.polls,
+            evaluations=self.evaluations, seconds=self.seconds, rounds=self.rounds, converged=self.converged,
+            stopped_flat=self.stopped_flat, polished=self.polished,
+            at_lower=tuple(bool(i == 0) for i in c), at_upper=tuple(bool(i == m) for i, m in zip(c, lattice.size)),
+            stencil=[c] + list(self.last_stencil), stencil_spread=spread)
+
+
+@dataclass(frozen=True)
+class SearchResult:
+    """Where one search ended and how it got there (see the module docstring).
+
+    ``index`` is the end point (float coordinates after a polish move) and
+    ``value`` the objective there. ``at_lower``/``at_upper`` (per axis) and
+    ``stencil`` (the last lattice centre, then its final compass poll) refer
+    to the last lattice centre. ``stencil_spread[k]`` is the largest
+    ``|f(q) - value|`` over the stencil points off the centre along axis ``k``
+    (NaN if there are none).
+    """
+
+    group: Hashable
+    column: int
+    index: tuple
+    value: float
+    polls: int
+    evaluations: float
+    seconds: float
+    rounds: int
+    converged: bool
+    stopped_flat: bool
+    polished: bool
+    at_lower: tuple
+    at_upper: tuple
+    stencil: list
+    stencil_spread: tuple
+
+
+class Memo(Mapping):
+    """Every evaluated ``(point, group)`` and its values: a read-only mapping that evaluates what is missing.
+
+    ``evaluate(requests) -> {(point, group): values}`` is the caller's
+    function (see :func:`lattice_search`). :meth:`evaluate` passes it only
+    the pairs not memoised yet, and splits each new point's evaluation and its
+    share of the call's time equally between the searches that asked for it.
+    """
+
+    def __init__(self, evaluate):
+        self._evaluate = evaluate
+        self._values: dict = {}
+
+    def __getitem__(self, key):
+        return self._values[key]
+
+    def __iter__(self):
+        return iter(self._values)
+
+    def __len__(self):
+        return len(self._values)
+
+    @property
+    def unique_points(self) -> int:
+        """Distinct points evaluated (for any group)."""
+        return len({p for p, _ in self._values})
+
+    def value(self, search: Search, point) -> float:
+        """``search``'s objective at ``point`` (``KeyError`` if not evaluated)."""
+        return float(self._values[(point, search.group)][search.column])
+
+    def known(self, search: Search, point) -> float:
+        """``search``'s objective at ``point``, NaN if not evaluated."""
+        try:
+            return self.value(search, point)
+        except KeyError:
+            return np.nan
+
+    def evaluate(self, asks: Mapping) -> int:
+        """Evaluate, in one call, the points of ``asks`` ``{search: [points]}`` not memoised for their group.
+
+        Returns the number of points evaluated. A point's evaluation is split
+        between the searches whose value there was missing.
+        """
+        requests = {}
+        for s, points in asks.items():
+            for p in points:
+                requests.setdefault(p, []).append(s)
+        todo, askers = {}, {}
+        for p, who in requests.items():
+            missing = [s for s in who if (p, s.group) not in self._values]
+            if missing:
+                todo[p], askers[p] = {s.group for s in missing}, missing
+        if not todo:
+            return 0
         t0 = time.perf_counter()
-        out = evaluate(todo)
-        dt = time.perf_counter() - t0
+        out = self._evaluate(todo)
+        share = (time.perf_counter() - t0) / len(todo)
+        self._store(todo, out)
+        for who in askers.values():
+            for s in who:
+                s.evaluations += 1.0 / len(who)
+                s.seconds += share / len(who)
+        return len(todo)
+
+    def _store(self, todo, out):
+        """Check ``evaluate``'s answer and memoise it (extra groups evaluated on the way too)."""
         for p, gs in todo.items():
             missing = [g for g in gs if (p, g) not in out]
             if missing:
                 raise ValueError(f"evaluate() returned no value for point {p}, group {missing[0]!r}")
-        for (p, g), vals in out.items():  # extra groups evaluated on the way are memoised too
+        for (p, g), vals in out.items():
             vals = np.asarray(vals, dtype=np.float64)
             if vals.ndim != 1 or np.isnan(vals).any():
                 raise ValueError(f"evaluate() returned NaN or a non-vector at point {p}, group {g!r}")
-            memo.setdefault((p, g), vals)
-        share = dt / len(todo)
-        for p in todo:
-            who = askers.get(p, ())
-            for s in who:
-                results[s].evaluations += 1.0 / len(who)
-                results[s].seconds += share / len(who)
+            self._values.setdefault((p, g), vals)
 
-    def f(s, p):
-        return float(memo[(p, groups[s])][columns[s]])
+    def best_on_lattice(self, search: Search) -> tuple:
+        """The best memoised point of ``search`` on the lattice of its step through its centre.
 
-    # ---- start points
-    if start is None:
-        coarse = lattice.coarse_points()
-        gset = set(groups)
-        run({p: set(gset) for p in coarse}, {p: range(S) for p in coarse})
-        centres = []
-        for s in range(S):
-            vals = [f(s, p) for p in coarse]
-            results[s].polls += len(coarse)
-            centres.append(coarse[int(np.argmin(vals))])
-        step0 = lattice.coarse_step // 2
-        if model_start and lattice.coarse_step >= 4:
-            step0 = start_from_models(run, f, lattice, groups, centres, results, ftols, min_steps)
-    else:
-        centres = [tuple(int(i) for i in p) for p in start]
-        if len(centres) != S or not all(lattice.inside(p) and len(p) == lattice.ndim for p in centres):
-            raise ValueError("start must give one in-box lattice index tuple per search")
-        run({p: {groups[s] for s in range(S) if centres[s] == p} for p in set(centres)},
-            {p: [s for s in range(S) if centres[s] == p] for p in set(centres)})
-        step0 = lattice.coarse_step // 2
-    steps = [step0[s] if isinstance(step0, list) else step0 for s in range(S)]
-    active = [steps[s] >= min_steps[s] for s in range(S)]
-    final_step = [max(1, st) for st in steps]
-    for s in range(S):
-        results[s].converged = not active[s]
-
-    def neighbours(p, step):
-        return [q for k in range(lattice.ndim) for q in (shifted(p, k, -step), shifted(p, k, step))
-                if lattice.inside(q)]
-
-    def completion(p, step, s):
-        """The polish stencil beyond the compass poll: both corners on the diagonal through the
-        separable vertex (points two steps out along the axes are used when known: usually the
-        previous level's poll)."""
-        out = []
-        slope = np.zeros(lattice.ndim)
-        for k in range(lattice.ndim):
-            lo, hi = shifted(p, k, -step), shifted(p, k, step)
-            if lattice.inside(lo) and lattice.inside(hi):
-                slope[k] = f(s, hi) - f(s, lo)
-        if lattice.ndim == 2:
-            sign = np.where(slope > 0, -1, 1)
-            for q in (tuple(int(c + si * step) for c, si in zip(p, sign)),
-                      tuple(int(c - si * step) for c, si in zip(p, sign))):
-                if lattice.inside(q):
-                    out.append(q)
-        return out
-
-    rounds = 0
-    last_stencil = [[] for _ in range(S)]
-    completing = [False] * S  # polish searches poll their completion stencil once before stopping
-    while any(active) and rounds < max_rounds:
-        rounds += 1
-        requests, askers, polls = {}, {}, {}
-        for s in range(S):
-            if not active[s]:
+        The "search step" of a generalised pattern search: points other
+        searches had evaluated cost nothing, and any lattice point may be
+        tried. A point must beat the best so far by ``ftol`` relative; the
+        first of equal points wins.
+        """
+        c, step, col = search.centre, search.step, search.column
+        best, fbest = c, self.value(search, c)
+        for (p, g), vals in self._values.items():
+            if g != search.group:
                 continue
-            if jump and not completing[s]:
-                centres[s] = _best_on_lattice(memo, groups[s], columns[s], centres[s], steps[s], ftols[s])
-            polls[s] = completion(centres[s], final_step[s], s) if completing[s] else neighbours(centres[s], steps[s])
-            for q in polls[s]:
-                requests.setdefault(q, set()).add(groups[s])
-                if (q, groups[s]) not in memo:
-                    askers.setdefault(q, []).append(s)
-        n_new = sum(1 for q, gs in requests.items() if any((q, g) not in memo for g in gs))
-        run(requests, askers)
-        if progress is not None:
-            progress(rounds, len(polls), n_new)
-        for s, poll in polls.items():
-            results[s].polls += len(poll)
-            results[s].rounds += 1
-            fc = f(s, centres[s])
-            if poll:
-                vals = np.array([f(s, q) for q in poll])
-                best = int(np.argmin(vals))
-            if poll and vals[best] < fc - ftols[s] * abs(fc):
-                # a better point: move there (a completion stencil found the compass stopped across a
-                # tilted valley: resume polling at the final step)
-                centres[s] = poll[best]
-                if completing[s]:
-                    completing[s], steps[s] = False, final_step[s]
-                    results[s].converged = False
-                continue
-            if completing[s]:
-                active[s], completing[s] = False, False
-                continue
-            last_stencil[s] = poll
-            final_step[s] = steps[s]
-            steps[s] //= 2
-            flat = bool(poll) and flat_rtol > 0 and np.max(np.abs(vals - fc)) <= flat_rtol * abs(fc)
-            if steps[s] < min_steps[s] or flat:
-                results[s].converged = True
-                results[s].stopped_flat = flat
-                completing[s] = groups[s] in polish and not flat
-                active[s] = completing[s]
-
-    size = lattice.size
-    lattice_centres = list(centres)
-    if polish:
-        polish_searches(run, f, lattice, groups, polish, centres, results, ftols, final_step, polish_atol)
-    for s in range(S):
-        r, c = results[s], centres[s]
-        r.index, r.value = c, f(s, c)
-        r.at_lower = tuple(bool(i == 0) for i in lattice_centres[s])
-        r.at_upper = tuple(bool(i == m) for i, m in zip(lattice_centres[s], size))
-        r.stencil = [lattice_centres[s]] + list(last_stencil[s])
-        if last_stencil[s]:
-            r.stencil_spread = float(max(abs(f(s, q) - r.value) for q in last_stencil[s]))
-    return SearchOutcome(results=results, memo=memo, rounds=rounds,
-                         unique_points=len({p for p, _ in memo}), seconds=time.perf_counter() - t_start)
+            x = float(vals[col])
+            if x < fbest - search.ftol * abs(fbest) and all((pi - ci) % step == 0 for pi, ci in zip(p, c)):
+                best, fbest = p, x
+        return best
 
 
-def _best_on_lattice(memo, group, column, centre, step, ftol):
-    """The best memoised point of ``group`` on the lattice of ``step`` through ``centre``.
+@dataclass
+class SearchOutcome:
+    """All searches' results plus the shared memo."""
 
-    The "search step" of a generalised pattern search: points other searches
-    had evaluated cost nothing, and any lattice point may be tried.
+    results: list
+    memo: Memo
+    rounds: int
+    unique_points: int
+    seconds: float
+
+
+def lattice_search(evaluate, lattice: Lattice, groups, columns, *, progress=None, **options) -> SearchOutcome:
+    """Run ``len(groups)`` pattern searches sharing every evaluation; minimise.
+
+    Parameters
+    ----------
+    evaluate : callable
+        ``evaluate(requests) -> {(point, group): values}`` where ``requests`` is a
+        dict ``{point: set(groups)}``; ``values`` is a 1-d float array indexed by
+        ``columns`` (the objectives of every search of that group at that point).
+        Must return finite values for every requested pair (use ``inf`` for a
+        point that cannot be evaluated; it is never chosen unless all are).
+    lattice : Lattice
+    groups, columns : sequences of equal length
+        Search ``s`` minimises ``values[(point, groups[s])][columns[s]]``.
+    progress : callable, optional
+        ``progress(round, active_searches, new_points)`` after each round.
+    **options
+        The fields of :class:`SearchOptions` (``ftol``, ``max_rounds``,
+        ``flat_rtol``, ``jump``, ``min_step``, ``model_start``, ``polish``,
+        ``polish_atol``).
     """
-    c = np.asarray(centre)
-    best, fbest = centre, float(memo[(centre, group)][column])
-    for (p, g), vals in memo.items():
-        if g != group:
-            continue
-        x = float(vals[column])
-        if x < fbest - ftol * abs(fbest) and all((pi - ci) % step == 0 for pi, ci in zip(p, c)):
-            best, fbest = p, x
-    return best
+    opts = SearchOptions(**options)
+    searches = opts.searches(groups, columns)
+    memo = Memo(evaluate)
+    t_start = time.perf_counter()
+    _start_on_coarse_grid(memo, lattice, searches, opts.model_start)
+    rounds = 0
+    while rounds < opts.max_rounds and any(s.active for s in searches):
+        rounds += 1
+        polls = {}
+        for s in (s for s in searches if s.active):
+            if opts.jump and s.phase == COMPASS:
+                s.centre = memo.best_on_lattice(s)
+            polls[s] = s.poll_points(lattice, memo)
+        new_points = memo.evaluate(polls)
+        if progress is not None:
+            progress(rounds, len(polls), new_points)
+        for s, poll in polls.items():
+            s.take_poll(poll, memo)
+    polish_searches(memo, lattice, searches, opts.polish_atol)
+    return SearchOutcome(results=[s.result(lattice, memo) for s in searches], memo=memo, rounds=rounds,
+                         unique_points=memo.unique_points, seconds=time.perf_counter() - t_start)
+
+
+def _start_on_coarse_grid(memo, lattice, searches, model_start):
+    """Evaluate the coarse grid for every search; start each at its best coarse point with half the
+    coarse step, or (``model_start``) from its coarse model's minimum one level finer."""
+    coarse = lattice.coarse_points()
+    memo.evaluate({s: coarse for s in searches})
+    for s in searches:
+        s.polls += len(coarse)
+        s.centre = coarse[int(np.argmin([memo.value(s, p) for p in coarse]))]
+    if model_start and lattice.coarse_step >= 4:
+        start_from_models(memo, lattice, searches)
+    else:
+        for s in searches:
+            s.begin(lattice.coarse_step // 2)
