@@ -6,14 +6,18 @@
 polls whose union is de-duplicated and evaluated once per round, everything
 memoised. One evaluation is one guarded Cholesky of ``K(v) + sn'^2 I`` that
 gives the objectives of *all* datasets of the ``(kernel, N)`` and both criteria
-(:class:`gpstudy.evaluator.SharedEvaluator`). Bounds: ``kernel.bounds`` for ``v``,
+(:class:`gpstudy.evaluator.SharedEvaluator`, wrapped for the search by
+:class:`LatticeObjectives`): the criteria are the search's groups, the
+datasets its columns. Bounds: ``kernel.bounds`` for ``v``,
 ``learning.noise_ratio_bounds`` for ``sn'``. MLE searches start from their
-coarse-grid model's minimum one level finer (``model_start``) and end with a polish
-(:mod:`gpstudy.search`): a completion stencil, then the best of the minima of a
-quadratic and of an axis-polynomial model of it (the likelihood is sharply
-peaked, its curvature grows with N, and it is skewed along ``ln v``); RMSE searches may stop one level coarser
-(``levels`` per criterion): the RMSE is flat near its optimum (at N = 4000,
-kp1: median RMSE loss 5e-5, worst 1.6 %, for a third less time).
+coarse-grid model's minimum one level finer (``model_start``) and end with a
+polish (:mod:`gpstudy.polish`): a completion stencil, then the best of the
+minima of a quadratic and of an axis-polynomial model of it. The likelihood is
+sharply peaked (its curvature grows with N), so lattice quantisation costs it
+most, and it is skewed along ``ln v``, where the parabola's vertex misses the
+optimum and the axis polynomial (degree up to 4) does much better. RMSE
+searches may stop one level coarser (``levels`` per criterion): the RMSE is
+flat near its optimum.
 
 Criteria. ``mle`` maximises the profiled likelihood (eq 25). ``rmse``
 minimises the plain pixel RMSE (the paper's image RMSE) between the reference
@@ -62,10 +66,11 @@ from .search import Lattice, lattice_search
 
 __all__ = [
     "CRITERIA",
-    "LearningResult",
-    "learn",
     "RECORD_FIELDS",
+    "LatticeObjectives",
+    "LearningResult",
     "check_records",
+    "learn",
     "parameter_flags",
 ]
 
@@ -102,6 +107,43 @@ class LearningResult:
         }
 
 
+class LatticeObjectives:
+    """The search's ``evaluate``: lattice points to ``(v, sn')``, evaluated by a :class:`SharedEvaluator`.
+
+    A lattice index (or the off-lattice point of a polish) is ``(ln v, ln sn')``
+    on ``lattice``. Called with ``{point: set(criteria)}``, it evaluates every
+    point in one :meth:`SharedEvaluator.evaluate` call (RMSEs where ``rmse`` is
+    asked) and returns ``{(point, criterion): values over the datasets}``:
+    ``-ll`` for ``mle`` (the search minimises) and the plain RMSE for ``rmse``
+    wherever the evaluator computed it. ``points`` keeps the
+    :class:`PointValues` of every point by lattice point; a point evaluated
+    again without RMSEs keeps those it had.
+    """
+
+    def __init__(self, evaluator: SharedEvaluator, lattice: Lattice):
+        self.evaluator, self.lattice = evaluator, lattice
+        self.points: dict = {}
+
+    def hyperparameters(self, index) -> np.ndarray:
+        """``(v, sn')`` of a lattice point (or ``(m, 2)`` of an ``(m, 2)`` array of them)."""
+        return np.exp(self.lattice.coords(index))
+
+    def __call__(self, requests) -> dict:
+        keys = list(requests)
+        xy = self.hyperparameters(np.array(keys))
+        vals = self.evaluator.evaluate([tuple(p) for p in xy], ["rmse" in requests[k] for k in keys])
+        out = {}
+        for k, pv in zip(keys, vals):
+            old = self.points.get(k)
+            if old is not None and old.rmse is not None and pv.rmse is None:
+                pv.rmse, pv.rmse_sa = old.rmse, old.rmse_sa
+            self.points[k] = pv
+            out[(k, "mle")] = -pv.ll
+            if pv.rmse is not None:
+                out[(k, "rmse")] = pv.rmse
+        return out
+
+
 def learn(evaluator: SharedEvaluator, criteria=CRITERIA, *, bounds=None, noise_ratio_bounds=(1e-3, 3.0),
           grid=5, levels=3, ftol=1e-6, flat_rtol=1e-8, white_noise_nats=3.0, max_rounds=200, jump=True,
           polish=("mle",), polish_atol=0.01, progress=None) -> LearningResult:
@@ -121,8 +163,7 @@ def learn(evaluator: SharedEvaluator, criteria=CRITERIA, *, bounds=None, noise_r
     cross-kernel pass each for flat objectives).
     ``polish_atol``: the second polish candidate is evaluated only where the
     first missed its model's prediction by more than this (objective units:
-    nats for ``mle``, a likelihood ratio of 1.01; ks at N = 2000: 245
-    factorisations instead of 259 for the same worst likelihood).
+    nats for ``mle``; the default 0.01 is a likelihood ratio of 1.01).
     ``white_noise_nats``: an MLE optimum whose eq 25 exceeds that of the
     white-noise model ``Q' = I`` by less than this is flagged ``white_noise``
     (default 3: the likelihood-ratio test of 2 extra parameters at 95 %,
@@ -148,22 +189,7 @@ def learn(evaluator: SharedEvaluator, criteria=CRITERIA, *, bounds=None, noise_r
     lattice = Lattice((np.log(lo), np.log(nlo)), (np.log(hi), np.log(nhi)), g, top)
     min_step = {c: 2 ** (top - int(lv[c])) for c in criteria}
     D = evaluator.data.targets.shape[1]
-    points: dict = {}
-
-    def evaluate(requests):
-        keys = list(requests)
-        xy = np.exp(lattice.coords(np.array(keys)))
-        vals = evaluator.evaluate([tuple(p) for p in xy], ["rmse" in requests[k] for k in keys])
-        out = {}
-        for k, pv in zip(keys, vals):
-            old = points.get(k)
-            if old is not None and old.rmse is not None and pv.rmse is None:
-                pv.rmse, pv.rmse_sa = old.rmse, old.rmse_sa
-            points[k] = pv
-            out[(k, "mle")] = -pv.ll
-            if pv.rmse is not None:
-                out[(k, "rmse")] = pv.rmse
-        return out
+    objectives = LatticeObjectives(evaluator, lattice)
 
     # the white-noise model Q' = I (the ls -> 0 limit of eq 25): an MLE optimum must beat it clearly
     eye = guarded_cholesky(np.eye(evaluator.data.n), context="white-noise reference Q' = I")
@@ -172,38 +198,36 @@ def learn(evaluator: SharedEvaluator, criteria=CRITERIA, *, bounds=None, noise_r
     groups = [c for c in criteria for _ in range(D)]
     columns = [d for _ in criteria for d in range(D)]
     t0 = time.perf_counter()
-    outcome = lattice_search(evaluate, lattice, groups, columns, ftol=ftol, max_rounds=max_rounds,
+    outcome = lattice_search(objectives, lattice, groups, columns, ftol=ftol, max_rounds=max_rounds,
                              jump=jump, flat_rtol=flat_rtol, polish=polish, polish_atol=polish_atol,
                              min_step=min_step, model_start=True, progress=progress)
     wall = time.perf_counter() - t0
-    records = [
-        _record(evaluator, lattice, points, outcome.memo, res, crit, d, flat_rtol, ll_white[d], white_noise_nats)
-        for res, crit, d in zip(outcome.results, groups, columns)
-    ]
+    records = [_record(evaluator, objectives, res, flat_rtol, ll_white[res.column], white_noise_nats)
+               for res in outcome.results]
     meta = {
         "kernel": name, "n": evaluator.data.n, "param": param, "mean": evaluator.mean,
         "bounds": {param: [float(lo), float(hi)], "noise_ratio": [float(nlo), float(nhi)]},
         "grid": list(g), "levels": {c: int(lv[c]) for c in criteria}, "ftol": ftol, "flat_rtol": flat_rtol,
         "polish": list(polish), "polish_atol": polish_atol,
-        "final_step_ln": {c: (lattice.unit * min_step[c]).tolist() for c in criteria}, "criteria": list(criteria), "datasets": D,
+        "final_step_ln": {c: (lattice.unit * min_step[c]).tolist() for c in criteria},
+        "criteria": list(criteria), "datasets": D,
         "unique_points": outcome.unique_points, "factorizations": evaluator.factorizations,
         "rmse_passes": evaluator.rmse_passes, "rounds": outcome.rounds, "seconds": wall,
         "seconds_by_step": dict(evaluator.seconds), "tridiagonal_forms": evaluator.tridiagonal_forms,
         "shift_factors": evaluator.shift_factors, "tridiagonal_fallbacks": evaluator.tridiagonal_fallbacks,
         "seconds_per_dataset": wall / D,
     }
-    return LearningResult(records=records, meta=meta, points=points)
+    return LearningResult(records=records, meta=meta, points=objectives.points)
 
 
-def _record(ev, lattice, points, memo, res, crit, d, flat_rtol, ll_white, white_noise_nats) -> dict:
+def _record(ev, objectives, res, flat_rtol, ll_white, white_noise_nats) -> dict:
+    """The record of one search: ``res.group`` is its criterion, ``res.column`` its dataset."""
+    crit, d = res.group, res.column
     scene, r = ev.data.labels[d]
+    points = objectives.points
     pv = points[res.index]
-    v, sn = (float(x) for x in np.exp(lattice.coords(res.index)))
-    spreads = []
-    for axis in range(lattice.ndim):
-        centre = res.stencil[0]  # the last lattice centre (== res.index unless polished)
-        diffs = [abs(float(memo[(q, crit)][d]) - res.value) for q in res.stencil[1:] if q[axis] != centre[axis]]
-        spreads.append(max(diffs) if diffs else np.nan)
+    v, sn = (float(x) for x in objectives.hyperparameters(res.index))
+    spreads = res.stencil_spread
     tiny = flat_rtol * max(abs(res.value), np.finfo(float).tiny)
     flat = [bool(np.isfinite(s) and s <= tiny) for s in spreads]
     jit = [points[q].relative_jitter for q in res.stencil if q in points]

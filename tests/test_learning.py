@@ -20,7 +20,8 @@ from gpcore.regression import GaussianProcess
 from gpstudy.datasets import Datasets, eval_grid, load_sample_sets
 from gpstudy.evaluator import SharedEvaluator
 from gpstudy.grids import grid_evaluate, parabolic_minimum, support_profile
-from gpstudy.learning import check_records, learn, parameter_flags
+from gpstudy.learning import LatticeObjectives, check_records, learn, parameter_flags
+from gpstudy.search import Lattice
 
 
 @pytest.fixture(autouse=True)
@@ -106,6 +107,23 @@ def test_rmse_optimum_is_no_worse_than_the_mle_point_for_rmse(small):
         d = data.labels.index((rec["scene"], rec["r"]))
         evaluated = [p.rmse[d] for p in res.points.values() if p.rmse is not None]
         assert rec["objective"] <= min(evaluated) + 1e-12
+
+
+def test_lattice_objectives_map_lattice_points_to_criteria_and_keep_rmses():
+    data, _ = _datasets()
+    ev = SharedEvaluator("kp0", data)
+    lat = Lattice((np.log(0.1), np.log(1e-3)), (np.log(3.0), np.log(2.0)), (3, 3), 1)
+    obj = LatticeObjectives(ev, lat)
+    a, b = (0, 0), (2, 4)
+    out = obj({a: {"mle"}, b: {"mle", "rmse"}})
+    assert set(out) == {(a, "mle"), (b, "mle"), (b, "rmse")}
+    assert np.allclose(obj.hyperparameters(b), [np.sqrt(0.3), 2.0], rtol=1e-12)
+    ref = ev.evaluate([tuple(obj.hyperparameters(a)), tuple(obj.hyperparameters(b))], [False, True])
+    assert np.array_equal(out[(a, "mle")], -ref[0].ll) and np.array_equal(out[(b, "rmse")], ref[1].rmse)
+    assert list(obj.points) == [a, b] and obj.points[a].rmse is None
+    # evaluated again without RMSEs, a point keeps (and reports) the ones it had
+    again = obj({b: {"mle"}})
+    assert np.array_equal(obj.points[b].rmse, ref[1].rmse) and np.array_equal(again[(b, "rmse")], ref[1].rmse)
 
 
 # ------------------------------------------------------------------ recovery of known hyperparameters
