@@ -488,7 +488,7 @@ def lattice_search(evaluate, lattice: Lattice, groups, columns, *, progress=None
     while rounds < opts.max_rounds and any(s.active for s in searches):
         rounds += 1
         polls = {}
-        for s in (s for s in searches if s.active):
+        for s in [s for s in searches if s.active]:
             if opts.jump and s.phase == COMPASS:
                 s.centre = memo.best_on_lattice(s)
             polls[s] = s.poll_points(lattice, memo)
