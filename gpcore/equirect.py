@@ -8,7 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .sphere import angles_from_directions, check_unit_vectors, directions_from_angles
+from ._checks import check_unit_vectors
+from .sphere import angles_from_directions, directions_from_angles
 
 __all__ = [
     "pixel_angles",

@@ -31,9 +31,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ._checks import check_kernel_name
 from .sphere import chordal_distances
 
-__all__ = ["Kernel", "make", "KERNEL_NAMES", "HYPER_NAMES", "DEFAULT_BOUNDS"]
+__all__ = ["Kernel", "make", "check_kernel_name", "KERNEL_NAMES", "HYPER_NAMES", "DEFAULT_BOUNDS"]
 
 #: name of the single shape hyperparameter of each kernel
 HYPER_NAMES = {"ks": "ls", "kp0": "ls", "kp1": "ls", "kgd": "sg"}
@@ -76,8 +77,7 @@ class Kernel:
     bounds: dict = field(default_factory=dict)
 
     def __post_init__(self):
-        if self.name not in HYPER_NAMES:
-            raise ValueError(f"unknown kernel {self.name!r}; expected one of {', '.join(KERNEL_NAMES)}")
+        check_kernel_name(self.name)
 
     def __eq__(self, other) -> bool:
         return isinstance(other, Kernel) and (self.name, self.value) == (other.name, other.value)
@@ -184,9 +184,7 @@ def make(name: str, bounds: dict | None = None, **hyper) -> Kernel:
     unknown, the hyperparameter is missing or extra, or out of range
     (``ls <= 0``; ``sg`` outside the open interval (1, 2)).
     """
-    if name not in HYPER_NAMES:
-        raise ValueError(f"unknown kernel {name!r}; expected one of {', '.join(KERNEL_NAMES)}")
-    param = HYPER_NAMES[name]
+    param = HYPER_NAMES[check_kernel_name(name)]
     extra = set(hyper) - {param}
     if extra or param not in hyper:
         raise ValueError(

@@ -41,9 +41,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._checks import check_mean, check_targets, check_unit_vectors
 from .linalg import Factorization
-from .regression import check_mean, check_targets, factorize, whitened_residuals
-from .sphere import check_unit_vectors
+from .regression import factorize, whitened_residuals
 
 __all__ = [
     "log_likelihood",

@@ -22,6 +22,8 @@ from functools import cached_property
 import numpy as np
 import scipy.linalg
 
+from ._checks import check_nonnegative, check_square_matrix
+
 __all__ = [
     "CholeskyError",
     "FactorizationInfo",
@@ -139,16 +141,10 @@ def guarded_cholesky(A: np.ndarray, *, context: str = "", start_jitter: float = 
     CholeskyError
         no jitter in :data:`JITTER_STEPS` made ``A`` numerically positive definite.
     """
-    A = np.asarray(A, dtype=np.float64)
-    if A.ndim != 2 or A.shape[0] != A.shape[1]:
-        raise ValueError(f"guarded_cholesky needs a square matrix, got shape {A.shape}")
+    A = check_square_matrix(A, "matrix to factorise", context=context)
     n = A.shape[0]
     where = context or f"n={n}"
-    if not np.isfinite(A).all():
-        raise ValueError(f"matrix to factorise has non-finite entries ({where})")
-    shift = float(shift)
-    if not (np.isfinite(shift) and shift >= 0.0):
-        raise ValueError(f"shift must be finite and >= 0, got {shift!r} ({where})")
+    shift = check_nonnegative(shift, "shift", context=where)
     scale = float(np.mean(np.diagonal(A))) + shift if n else 1.0
     if not scale > 0.0:
         raise CholeskyError(f"matrix diagonal mean is {scale:g} <= 0, not positive definite ({where})")
@@ -192,13 +188,9 @@ class ShiftedTridiagonal:
     """
 
     def __init__(self, K: np.ndarray, *, context: str = ""):
-        K = np.asarray(K, dtype=np.float64)
-        if K.ndim != 2 or K.shape[0] != K.shape[1]:
-            raise ValueError(f"ShiftedTridiagonal needs a square matrix, got shape {K.shape}")
+        K = check_square_matrix(K, "matrix to tridiagonalise", context=context)
         n = self.n = K.shape[0]
         self.context = context or f"n={n}"
-        if not np.isfinite(K).all():
-            raise ValueError(f"matrix to tridiagonalise has non-finite entries ({self.context})")
         lwork = int(scipy.linalg.lapack.dsytrd_lwork(n, lower=1)[0])
         c, self.d, self.e, tau, info = scipy.linalg.lapack.dsytrd(K, lower=1, lwork=max(lwork, 1))
         if info != 0:
@@ -235,9 +227,7 @@ class ShiftedTridiagonal:
 
     def factor(self, shift: float) -> "TridiagonalFactorization":
         """Factor of ``K + shift I``; :class:`CholeskyError` if ``T + shift I`` is not positive definite."""
-        shift = float(shift)
-        if not (np.isfinite(shift) and shift >= 0.0):
-            raise ValueError(f"shift must be finite and >= 0, got {shift!r}")
+        shift = check_nonnegative(shift, "shift", context=self.context)
         d, e, info = scipy.linalg.lapack.dpttrf(self.d + shift, self.e)
         if info != 0 or not (np.isfinite(d).all() and np.all(d > 0.0)):
             raise CholeskyError(f"tridiagonal factor not positive definite at shift {shift:g} ({self.context})")

@@ -47,13 +47,21 @@ Use::
 from __future__ import annotations
 
 from dataclasses import dataclass
-from numbers import Real
 
 import numpy as np
 
+from ._checks import (
+    MEAN_CHOICES,
+    check_kernel,
+    check_mean,
+    check_nonnegative,
+    check_square_matrix,
+    check_targets,
+    check_unit_vectors,
+)
 from .kernels import Kernel
 from .linalg import Factorization, guarded_cholesky
-from .sphere import check_unit_vectors, chordal_distances
+from .sphere import chordal_distances
 
 __all__ = [
     "GaussianProcess",
@@ -62,52 +70,11 @@ __all__ = [
     "Whitened",
     "whitened_residuals",
     "MEAN_CHOICES",
+    "check_mean",
 ]
-
-#: accepted string values of ``mean`` (a float is accepted too)
-MEAN_CHOICES = ("gls", "sample")
 
 # elements of one (rows x n) block of kernel values: ~4 MB temporaries stay in cache
 _CHUNK_ELEMENTS = 500_000
-
-
-# ---------------------------------------------------------------- validation
-def check_kernel(kernel) -> Kernel:
-    """``kernel`` if it is a :class:`gpcore.kernels.Kernel`, else ``ValueError``."""
-    if not isinstance(kernel, Kernel):
-        raise ValueError(f"kernel must be a gpcore.kernels.Kernel, got {type(kernel).__name__}")
-    return kernel
-
-
-def check_noise_ratio(noise_ratio) -> float:
-    """``noise_ratio`` as a float ``>= 0``, finite; ``ValueError`` naming it otherwise."""
-    if isinstance(noise_ratio, (bool, np.bool_)) or not isinstance(noise_ratio, Real):
-        raise ValueError(f"noise_ratio must be a real number, got {noise_ratio!r}")
-    value = float(noise_ratio)
-    if not np.isfinite(value) or value < 0.0:
-        raise ValueError(f"noise_ratio must be finite and >= 0, got {noise_ratio!r}")
-    return value
-
-
-def check_mean(mean):
-    """``"gls"``, ``"sample"`` or a finite float; ``ValueError`` naming ``mean`` otherwise."""
-    if isinstance(mean, str):
-        if mean not in MEAN_CHOICES:
-            raise ValueError(f"mean must be 'gls', 'sample' or a number, got {mean!r}")
-        return mean
-    if isinstance(mean, (bool, np.bool_)) or not isinstance(mean, Real) or not np.isfinite(mean):
-        raise ValueError(f"mean must be 'gls', 'sample' or a finite number, got {mean!r}")
-    return float(mean)
-
-
-def check_targets(t, n: int, name: str = "t") -> tuple[np.ndarray, bool]:
-    """``t`` of shape ``(n,)`` or ``(n, k)``, finite, as ``((n, k) float64, was_1d)``."""
-    t = np.asarray(t, dtype=np.float64)
-    if t.ndim not in (1, 2) or t.shape[0] != n or (t.ndim == 2 and t.shape[1] == 0):
-        raise ValueError(f"{name} must have shape ({n},) or ({n}, k) with k >= 1, got {t.shape}")
-    if not np.isfinite(t).all():
-        raise ValueError(f"{name} has {int((~np.isfinite(t)).sum())} non-finite value(s)")
-    return (t[:, None] if t.ndim == 1 else t), t.ndim == 1
 
 
 def _context(kernel: Kernel, noise_ratio: float, n: int) -> str:
@@ -141,19 +108,17 @@ def covariance_matrix(kernel, noise_ratio, X=None, *, distances=None, lower_only
     in the last bit (row blocks are separate products).
     """
     kernel = check_kernel(kernel)
-    noise_ratio = check_noise_ratio(noise_ratio)
+    noise_ratio = check_nonnegative(noise_ratio, "noise_ratio")
     if (X is None) == (distances is None):
         raise ValueError("give exactly one of X or distances")
     if X is not None:
-        X = check_unit_vectors(X, "X")
+        X = check_unit_vectors(X, "X", nonempty=True)
         n = len(X)
     else:
-        distances = np.asarray(distances, dtype=np.float64)
-        n = distances.shape[0] if distances.ndim == 2 else -1
-        if distances.ndim != 2 or distances.shape != (n, n):
-            raise ValueError(f"distances must be a square (n, n) matrix, got {distances.shape}")
-    if n == 0:
-        raise ValueError("need at least one sample direction")
+        distances = check_square_matrix(distances, "distances", finite=False)
+        n = len(distances)
+        if n == 0:
+            raise ValueError("distances must hold at least one sample direction")
     # lower_only: a Fortran-ordered Q, whose lower triangle is the upper triangle
     # of the C-ordered view Q.T, filled by rows (K is symmetric); LAPACK then
     # needs no transposing copy
@@ -265,7 +230,7 @@ class GaussianProcess:
 
     def __init__(self, kernel, noise_ratio, mean="gls"):
         self.kernel = check_kernel(kernel)
-        self.noise_ratio = check_noise_ratio(noise_ratio)
+        self.noise_ratio = check_nonnegative(noise_ratio, "noise_ratio")
         self.mean = check_mean(mean)
 
     def __repr__(self) -> str:
@@ -273,9 +238,7 @@ class GaussianProcess:
 
     def fit(self, X, t) -> "GaussianProcess":
         """Factorise ``Q'`` once and solve for every column of ``t``; returns ``self``."""
-        X = check_unit_vectors(X, "X")
-        if len(X) == 0:
-            raise ValueError("X must hold at least one direction")
+        X = check_unit_vectors(X, "X", nonempty=True)
         t2, one = check_targets(t, len(X))
         fact = factorize(self.kernel, self.noise_ratio, X)
         w = whitened_residuals(fact, t2, self.mean)

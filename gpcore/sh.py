@@ -47,8 +47,16 @@ import numpy as np
 import sphericart
 from scipy.special import roots_legendre
 
+from ._checks import (
+    check_integer,
+    check_rotation,
+    check_sh_coefficients,
+    check_unit_vectors,
+    check_values,
+    check_weights,
+)
 from .equirect import EquirectLookup
-from .sphere import check_unit_vectors, directions_from_angles, fibonacci_sphere
+from .sphere import directions_from_angles, fibonacci_sphere
 
 __all__ = [
     "n_coefficients",
@@ -69,7 +77,7 @@ _local = threading.local()
 
 def n_coefficients(lmax: int) -> int:
     """Number of SH coefficients up to degree ``lmax``: ``M = (lmax + 1)^2``."""
-    return (_check_lmax(lmax) + 1) ** 2
+    return (check_integer(lmax, "lmax") + 1) ** 2
 
 
 def sh_index(l, m):
@@ -92,7 +100,7 @@ def sh_index(l, m):
 
 def degree_of_index(lmax) -> np.ndarray:
     """Degree ``l`` of each of the ``(lmax + 1)^2`` indices (``l`` repeated ``2l + 1`` times)."""
-    lmax = _check_lmax(lmax)
+    lmax = check_integer(lmax, "lmax")
     degrees = np.arange(lmax + 1)
     return np.repeat(degrees, 2 * degrees + 1)
 
@@ -107,7 +115,7 @@ def real_sh(lmax: int, dirs) -> np.ndarray:
     to float64 and ``Y`` is evaluated at ``x / |x|`` (sphericart normalises).
     Safe to call from several threads (one sphericart calculator per thread).
     """
-    lmax = _check_lmax(lmax)
+    lmax = check_integer(lmax, "lmax")
     dirs = check_unit_vectors(dirs, "dirs")
     return _basis(lmax, dirs)
 
@@ -120,20 +128,11 @@ def ipi_coefficients(dirs, values, lmax, weights=None) -> np.ndarray:
     ``((lmax + 1)^2,)`` coefficients; ``(n, k)`` gives ``((lmax + 1)^2, k)``,
     one column per column of ``values``.
     """
-    lmax = _check_lmax(lmax)
-    dirs = check_unit_vectors(dirs, "dirs")
+    lmax = check_integer(lmax, "lmax")
+    dirs = check_unit_vectors(dirs, "dirs", nonempty=True)
     n = len(dirs)
-    if n == 0:
-        raise ValueError("dirs must hold at least one direction")
-    values = _check_values(values, n, "values")
-    if weights is None:
-        weights = np.full(n, 4.0 * np.pi / n)
-    else:
-        weights = np.asarray(weights, dtype=np.float64)
-        if weights.shape != (n,):
-            raise ValueError(f"weights must have shape ({n},), got {weights.shape}")
-        if not np.isfinite(weights).all():
-            raise ValueError("weights must be finite")
+    values = check_values(values, n, "values")
+    weights = check_weights(weights, n)
     out = np.zeros((n_coefficients(lmax),) + values.shape[1:])
     _accumulate(out, lmax, dirs, values, weights)
     return out
@@ -145,15 +144,7 @@ def evaluate(coeffs, dirs) -> np.ndarray:
     ``coeffs`` has ``M = (L + 1)^2`` rows (``(M,)`` or ``(M, k)``); returns
     ``(n,)`` or ``(n, k)``.
     """
-    coeffs = np.asarray(coeffs, dtype=np.float64)
-    if coeffs.ndim not in (1, 2):
-        raise ValueError(f"coeffs must be (M,) or (M, k), got shape {coeffs.shape}")
-    n_coef = coeffs.shape[0]
-    lmax = int(round(np.sqrt(n_coef))) - 1
-    if n_coef == 0 or (lmax + 1) ** 2 != n_coef:
-        raise ValueError(f"coeffs must have a square number (L+1)^2 of rows, got {n_coef}")
-    if not np.isfinite(coeffs).all():
-        raise ValueError("coeffs must be finite")
+    coeffs, lmax = check_sh_coefficients(coeffs, max_ndim=2)
     dirs = check_unit_vectors(dirs, "dirs")
     out = np.empty((len(dirs),) + coeffs.shape[1:])
     for rows in _row_blocks(len(dirs), lmax):
@@ -176,10 +167,10 @@ def reference_coefficients(lookup, lmax, n, chunk=100_000, rotation=None) -> np.
     """
     if not callable(lookup):
         raise ValueError("lookup must be callable (m, 3) -> (m,)")
-    lmax = _check_lmax(lmax)
-    n = _check_positive_int(n, "n")
-    chunk = _check_positive_int(chunk, "chunk")
-    rotation = None if rotation is None else _check_rotation(rotation)
+    lmax = check_integer(lmax, "lmax")
+    n = check_integer(n, "n", low=1, integral_float=True)
+    chunk = check_integer(chunk, "chunk", low=1, integral_float=True)
+    rotation = None if rotation is None else check_rotation(rotation, "rotation")
     weight = 4.0 * np.pi / n
     out = None
     for start in range(0, n, chunk):
@@ -187,7 +178,7 @@ def reference_coefficients(lookup, lmax, n, chunk=100_000, rotation=None) -> np.
         pts = fibonacci_sphere(n, start, stop)
         if rotation is not None:
             pts = pts @ rotation.T
-        vals = _check_values(lookup(pts), stop - start, "lookup(dirs)")
+        vals = check_values(lookup(pts), stop - start, "lookup(dirs)")
         if out is None:
             out = np.zeros((n_coefficients(lmax),) + vals.shape[1:])
         elif vals.shape[1:] != out.shape[1:]:
@@ -230,41 +221,6 @@ def _accumulate(out, lmax, dirs, values, weights):
         out += _basis(lmax, dirs[rows]).T @ wv[rows]
 
 
-def _check_values(values, n: int, name: str) -> np.ndarray:
-    v = np.asarray(values, dtype=np.float64)
-    if v.ndim not in (1, 2) or v.shape[0] != n:
-        raise ValueError(f"{name} must have shape ({n},) or ({n}, k), got {v.shape}")
-    bad = ~np.isfinite(v)
-    if bad.any():
-        raise ValueError(f"{name} has {int(bad.sum())} non-finite value(s)")
-    return v
-
-
-def _check_lmax(lmax) -> int:
-    if isinstance(lmax, (bool, np.bool_)) or not isinstance(lmax, (int, np.integer)) or lmax < 0:
-        raise ValueError(f"lmax must be a non-negative integer, got {lmax!r}")
-    return int(lmax)
-
-
-def _check_positive_int(value, name: str) -> int:
-    """A positive count; integral floats such as ``1.5e6`` are accepted."""
-    ok = isinstance(value, (int, np.integer, float, np.floating)) and not isinstance(
-        value, (bool, np.bool_)
-    )
-    if not ok or not np.isfinite(value) or value != int(value) or value <= 0:
-        raise ValueError(f"{name} must be a positive integer, got {value!r}")
-    return int(value)
-
-
-def _check_rotation(rotation) -> np.ndarray:
-    r = np.asarray(rotation, dtype=np.float64)
-    if r.shape != (3, 3) or not np.isfinite(r).all():
-        raise ValueError(f"rotation must be a finite (3, 3) matrix, got shape {r.shape}")
-    if np.abs(r @ r.T - np.eye(3)).max() > 1e-10 or np.linalg.det(r) <= 0:
-        raise ValueError("rotation must be a proper rotation (R R^T = I, det R = +1)")
-    return r
-
-
 def equirect_quadrature_coefficients(image, lmax: int, nodes: int = 2) -> np.ndarray:
     """SH coefficients of the bilinear interpolant of an equirect map (the reference's check).
 
@@ -280,11 +236,11 @@ def equirect_quadrature_coefficients(image, lmax: int, nodes: int = 2) -> np.nda
     img = np.asarray(image, dtype=np.float64)
     if img.ndim != 2 or not np.all(np.isfinite(img)):
         raise ValueError(f"image must be a finite (H, W) array, got shape {img.shape}")
-    if isinstance(nodes, bool) or int(nodes) != nodes or nodes < 1:
-        raise ValueError(f"nodes must be a positive integer, got {nodes!r}")
+    lmax = check_integer(lmax, "lmax")
+    nodes = check_integer(nodes, "nodes", low=1, integral_float=True)
     lookup = EquirectLookup(img)
     H, W = img.shape
-    g, gw = roots_legendre(int(nodes))
+    g, gw = roots_legendre(nodes)
 
     def cells(edges):
         a, b = edges[:-1, None], edges[1:, None]

@@ -30,8 +30,8 @@ from __future__ import annotations
 import numpy as np
 
 from . import sh, spectral
-from .regression import GaussianProcess, check_kernel, check_noise_ratio, factorize
-from .sphere import check_unit_vectors
+from ._checks import check_kernel, check_nonnegative, check_rotation, check_unit_vectors, check_vector
+from .regression import GaussianProcess, factorize
 
 __all__ = [
     "transform_matrix",
@@ -52,12 +52,7 @@ def g_diagonal(kernel, lmax, coefficients=None) -> np.ndarray:
     if coefficients is None:
         a = spectral.legendre_coefficients(kernel, lmax)
     else:
-        a = np.asarray(coefficients, dtype=np.float64)
-        if a.ndim != 1 or a.shape[0] < lmax + 1 or not np.isfinite(a).all():
-            raise ValueError(
-                f"coefficients must be a finite 1-D array of at least lmax + 1 = {lmax + 1} a_l, "
-                f"got shape {a.shape}"
-            )
+        a = check_vector(coefficients, "coefficients", min_length=lmax + 1)
     return a[degree]
 
 
@@ -82,7 +77,7 @@ def transform_matrix(kernel, noise_ratio, X, lmax, *, coefficients=None) -> np.n
     ``Q' = K + sn'^2 I`` and a solve with ``M`` right-hand sides.
     """
     kernel = check_kernel(kernel)
-    noise_ratio = check_noise_ratio(noise_ratio)
+    noise_ratio = check_nonnegative(noise_ratio, "noise_ratio")
     X = check_unit_vectors(X, "X")
     g = g_diagonal(kernel, lmax, coefficients)
     fact = factorize(kernel, noise_ratio, X)
@@ -105,12 +100,7 @@ def coefficients_from_fit(gp: GaussianProcess, lmax, directions=None, *, rotatio
     if dirs.shape != gp.X.shape:
         raise ValueError(f"directions must have shape {gp.X.shape} (one per sample), got {dirs.shape}")
     if rotation is not None:
-        R = np.asarray(rotation, dtype=np.float64)
-        if R.shape != (3, 3) or not np.isfinite(R).all():
-            raise ValueError(f"rotation must be a finite (3, 3) matrix, got shape {R.shape}")
-        if np.abs(R @ R.T - np.eye(3)).max() > 1e-10 or np.linalg.det(R) <= 0.0:
-            raise ValueError("rotation must be a proper rotation (R R^T = I, det R = +1)")
-        dirs = dirs @ R.T
+        dirs = dirs @ check_rotation(rotation, "rotation").T
     g = g_diagonal(gp.kernel, lmax, coefficients)
     alpha = gp.alpha.reshape(len(dirs), -1)
     out = mean_coefficients(np.atleast_1d(gp.mean_value), lmax)

@@ -32,34 +32,19 @@ import scipy.linalg
 import scipy.linalg.lapack
 
 from . import sh
+from ._checks import check_integer, check_nonnegative, check_unit_vectors, check_values, check_weights
 from .linalg import guarded_cholesky
-from .sphere import check_unit_vectors
 
 __all__ = ["lsq_coefficients", "nested_lsq_errors", "normal_matrix"]
 
 
 def _check_inputs(dirs, values, lmax, regularization, weights):
-    X = check_unit_vectors(dirs, "dirs")
-    n = len(X)
-    if n == 0:
-        raise ValueError("dirs must hold at least one direction")
-    t = np.asarray(values, dtype=np.float64)
-    if t.ndim not in (1, 2) or t.shape[0] != n:
-        raise ValueError(f"values must have shape ({n},) or ({n}, k), got {t.shape}")
-    if not np.isfinite(t).all():
-        raise ValueError(f"values has {int((~np.isfinite(t)).sum())} non-finite value(s)")
-    if isinstance(lmax, (bool, np.bool_)) or not isinstance(lmax, (int, np.integer)) or lmax < 0:
-        raise ValueError(f"lmax must be a non-negative integer, got {lmax!r}")
-    lam = float(regularization)
-    if not np.isfinite(lam) or lam < 0.0:
-        raise ValueError(f"regularization must be finite and >= 0, got {regularization!r}")
-    if weights is None:
-        w = np.full(n, 4.0 * np.pi / n)
-    else:
-        w = np.asarray(weights, dtype=np.float64)
-        if w.shape != (n,) or not np.isfinite(w).all() or np.any(w <= 0.0):
-            raise ValueError(f"weights must be ({n},) finite and > 0, got shape {w.shape}")
-    return X, t, int(lmax), lam, w
+    X = check_unit_vectors(dirs, "dirs", nonempty=True)
+    t = check_values(values, len(X), "values")
+    lmax = check_integer(lmax, "lmax")
+    lam = check_nonnegative(regularization, "regularization")
+    w = check_weights(weights, len(X), positive=True)
+    return X, t, lmax, lam, w
 
 
 def normal_matrix(B, weights, regularization) -> np.ndarray:
@@ -70,16 +55,23 @@ def normal_matrix(B, weights, regularization) -> np.ndarray:
     return A
 
 
-def _factor(X, lmax, lam, w):
-    """Basis ``B``, inverse Cholesky factor ``S = C^-1`` of ``A`` and the factorisation info."""
+def _normal_factor(X, lmax, lam, w):
+    """Basis ``B`` at ``X`` and the guarded Cholesky factor ``C`` of ``A = B^T W B + lam I``."""
     B = sh.real_sh(lmax, X)
-    A = normal_matrix(B, w, lam)
-    fact = guarded_cholesky(A, context=f"least-squares SH normal matrix, lmax={lmax}, lam={lam:g}, n={len(X)}")
-    # the factor's upper triangle is zero (scipy's cholesky cleans it) and dtrtri leaves it alone
+    fact = guarded_cholesky(
+        normal_matrix(B, w, lam), context=f"least-squares SH normal matrix, lmax={lmax}, lam={lam:g}, n={len(X)}"
+    )
+    return B, fact
+
+
+def _inverse_factor(X, lmax, lam, w):
+    """Basis ``B`` and the inverse Cholesky factor ``S = C^-1`` of ``A`` (lower triangular)."""
+    B, fact = _normal_factor(X, lmax, lam, w)
+    # fact.L has a zero upper triangle, which dtrtri leaves alone
     S, info = scipy.linalg.lapack.dtrtri(fact.L, lower=1, overwrite_c=1)
     if info != 0:
         raise np.linalg.LinAlgError(f"triangular inverse failed (info={info}), lmax={lmax}, n={len(X)}")
-    return B, S, fact
+    return B, S
 
 
 def lsq_coefficients(dirs, values, lmax, regularization, weights=None) -> np.ndarray:
@@ -89,10 +81,7 @@ def lsq_coefficients(dirs, values, lmax, regularization, weights=None) -> np.nda
     guarded Cholesky of the normal matrix.
     """
     X, t, lmax, lam, w = _check_inputs(dirs, values, lmax, regularization, weights)
-    B = sh.real_sh(lmax, X)
-    fact = guarded_cholesky(
-        normal_matrix(B, w, lam), context=f"least-squares SH normal matrix, lmax={lmax}, lam={lam:g}, n={len(X)}"
-    )
+    B, fact = _normal_factor(X, lmax, lam, w)
     rhs = B.T @ (t * (w if t.ndim == 1 else w[:, None]))
     return fact.solve(rhs)
 
@@ -116,7 +105,7 @@ def nested_lsq_errors(dirs, values, lmax, regularization, reference, weights=Non
     if not np.isfinite(r).all():
         raise ValueError("reference must be finite")
     r2 = np.broadcast_to(r[:, None] if r.ndim == 1 else r, (M, t2.shape[1]))
-    B, S, _ = _factor(X, lmax, lam, w)
+    B, S = _inverse_factor(X, lmax, lam, w)
     y = S @ (B.T @ (t2 * w[:, None]))
     c = np.zeros_like(y)
     out = np.empty((lmax + 1, t2.shape[1]))

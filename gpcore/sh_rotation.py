@@ -38,6 +38,7 @@ import numpy as np
 from scipy.special import roots_legendre
 
 from . import sh, spectral
+from ._checks import check_integer, check_rotation, check_sh_coefficients
 from .sh_gp import coefficients_from_fit
 
 __all__ = [
@@ -52,28 +53,6 @@ __all__ = [
 ROTATION_METHODS = ("recursion", "quadrature")
 
 
-def _lmax_of(coeffs: np.ndarray) -> int:
-    """``L`` from the number of rows ``(L + 1)^2``; ``ValueError`` otherwise."""
-    if coeffs.ndim < 1:
-        raise ValueError("coeffs must have at least one dimension (SH index first)")
-    m = coeffs.shape[0]
-    lmax = int(round(np.sqrt(m))) - 1
-    if m == 0 or (lmax + 1) ** 2 != m:
-        raise ValueError(f"coeffs must have a square number (L+1)^2 of rows, got {m}")
-    if not np.all(np.isfinite(coeffs)):
-        raise ValueError("coeffs must be finite")
-    return lmax
-
-
-def _check_rotation(R) -> np.ndarray:
-    R = np.asarray(R, dtype=np.float64)
-    if R.shape != (3, 3) or not np.all(np.isfinite(R)):
-        raise ValueError(f"R must be a finite (3, 3) rotation matrix, got shape {R.shape}")
-    if np.abs(R @ R.T - np.eye(3)).max() > 1e-10 or np.linalg.det(R) <= 0.0:
-        raise ValueError("R must be a proper rotation (R R^T = I, det R = +1)")
-    return R
-
-
 def rotate_z(coeffs, angles) -> np.ndarray:
     """Coefficients of ``f`` rotated by ``angles`` about +z (closed form, see module doc).
 
@@ -81,8 +60,7 @@ def rotate_z(coeffs, angles) -> np.ndarray:
     returns the shape of ``coeffs``; an array of angles ``(a,)`` appends an
     axis: ``out[..., j]`` is the rotation by ``angles[j]``.
     """
-    c = np.asarray(coeffs, dtype=np.float64)
-    lmax = _lmax_of(c)
+    c, lmax = check_sh_coefficients(coeffs)
     ang = np.asarray(angles, dtype=np.float64)
     if ang.ndim > 1 or not np.all(np.isfinite(ang)):
         raise ValueError(f"angles must be a finite scalar or 1-D array, got shape {ang.shape}")
@@ -105,9 +83,7 @@ def exact_sphere_quadrature(degree: int) -> tuple[np.ndarray, np.ndarray]:
     (exact to degree ``degree + 1`` in ``z``) times ``degree + 1`` equispaced
     azimuths (exact for trigonometric polynomials of order ``degree``).
     """
-    if isinstance(degree, bool) or int(degree) != degree or degree < 0:
-        raise ValueError(f"degree must be a non-negative integer, got {degree!r}")
-    degree = int(degree)
+    degree = check_integer(degree, "degree")
     z, wz = roots_legendre(degree // 2 + 1)
     nphi = degree + 1
     phi = 2.0 * np.pi * np.arange(nphi) / nphi
@@ -188,13 +164,12 @@ def wigner_blocks(lmax: int, R, method: str = "recursion") -> list[np.ndarray]:
     ``method="recursion"`` (Ivanic-Ruedenberg, fast) or ``"quadrature"``
     (exact re-projection, the reference). Each ``D_l`` is orthogonal.
     """
-    if isinstance(lmax, bool) or int(lmax) != lmax or lmax < 0:
-        raise ValueError(f"lmax must be a non-negative integer, got {lmax!r}")
-    R = _check_rotation(R)
+    lmax = check_integer(lmax, "lmax")
+    R = check_rotation(R)
     if method == "recursion":
-        return _ivanic_ruedenberg(R, int(lmax))
+        return _ivanic_ruedenberg(R, lmax)
     if method == "quadrature":
-        return _quadrature_blocks(R, int(lmax))
+        return _quadrature_blocks(R, lmax)
     raise ValueError(f"method must be one of {ROTATION_METHODS}, got {method!r}")
 
 
@@ -204,8 +179,7 @@ def rotate(coeffs, R=None, method: str = "recursion", blocks=None) -> np.ndarray
     Pass precomputed ``blocks`` (from :func:`wigner_blocks`) instead of ``R``
     to rotate many coefficient sets by the same rotation.
     """
-    c = np.asarray(coeffs, dtype=np.float64)
-    lmax = _lmax_of(c)
+    c, lmax = check_sh_coefficients(coeffs)
     if blocks is None:
         if R is None:
             raise ValueError("rotate needs R or blocks")
@@ -232,7 +206,7 @@ def fast_rotation_check(gp, rotations, lmax_list) -> list[dict]:
     paths include building ``D(R)``).
     """
     rows = []
-    rotations = [_check_rotation(R) for R in rotations]
+    rotations = [check_rotation(R) for R in rotations]
     for L in lmax_list:
         a = spectral.legendre_coefficients(gp.kernel, int(L))
         c = coefficients_from_fit(gp, int(L), coefficients=a)

@@ -42,6 +42,7 @@ import numpy as np
 from numpy.polynomial import legendre as npleg
 from scipy import special
 
+from ._checks import check_integer, check_kernel, check_vector
 from .kernels import Kernel
 
 __all__ = ["legendre_coefficients", "legendre_series", "asymptotic_slope", "paper_slope"]
@@ -50,15 +51,6 @@ __all__ = ["legendre_coefficients", "legendre_series", "asymptotic_slope", "pape
 _KP_EXTRA_NODES = 6
 # Newton steps for the Gauss-Legendre nodes (quadratic convergence: 3-4 are used)
 _NEWTON_MAX_STEPS = 20
-
-
-def _check_degree(value, name: str, low: int = 0) -> int:
-    """``value`` as an int ``>= low``; ``ValueError`` naming ``name`` otherwise."""
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
-        raise ValueError(f"{name} must be an integer, got {value!r}")
-    if value < low:
-        raise ValueError(f"{name} must be >= {low}, got {value!r}")
-    return int(value)
 
 
 def _ks_coefficients(ls: float, lmax: int) -> np.ndarray:
@@ -135,9 +127,8 @@ def legendre_coefficients(kernel: Kernel, lmax: int) -> np.ndarray:
     ``a_l = 2 pi int_{-1}^{1} k(sqrt(2 - 2 z)) P_l(z) dz`` (eq 18); see the
     module docstring for how each kernel is evaluated.
     """
-    if not isinstance(kernel, Kernel):
-        raise ValueError(f"kernel must be a gpcore.kernels.Kernel, got {type(kernel).__name__}")
-    lmax = _check_degree(lmax, "lmax")
+    kernel = check_kernel(kernel)
+    lmax = check_integer(lmax, "lmax")
     if kernel.name == "ks":
         a = _ks_coefficients(kernel.value, lmax)
     elif kernel.name == "kgd":
@@ -157,11 +148,7 @@ def legendre_series(a, z) -> np.ndarray:
     With ``a = legendre_coefficients(k, L)`` this is the degree-``L`` partial
     sum of ``k_z(z)``. ``z`` must lie in ``[-1, 1]``; Clenshaw summation.
     """
-    a = np.asarray(a, dtype=np.float64)
-    if a.ndim != 1 or a.size == 0:
-        raise ValueError(f"a must be a non-empty 1-D array, got shape {a.shape}")
-    if not np.all(np.isfinite(a)):
-        raise ValueError("a must be finite")
+    a = check_vector(a, "a")
     z = np.asarray(z, dtype=np.float64)
     if not np.all(np.isfinite(z)) or np.any(np.abs(z) > 1.0 + 1e-12):
         raise ValueError("z must be finite and lie in [-1, 1]")
@@ -179,8 +166,8 @@ def asymptotic_slope(a, lmin: int, lmax: int) -> float:
     a = np.asarray(a, dtype=np.float64)
     if a.ndim != 1:
         raise ValueError(f"a must be a 1-D array, got shape {a.shape}")
-    lmin = _check_degree(lmin, "lmin", low=1)
-    lmax = _check_degree(lmax, "lmax", low=lmin + 1)
+    lmin = check_integer(lmin, "lmin", low=1)
+    lmax = check_integer(lmax, "lmax", low=lmin + 1)
     if lmax >= a.size:
         raise ValueError(f"lmax must be < len(a) = {a.size}, got {lmax}")
     seg = a[lmin : lmax + 1]

@@ -16,6 +16,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._checks import check_integer, check_unit_vectors
+
 GOLDEN_RATIO = (1.0 + np.sqrt(5.0)) / 2.0
 
 # below this squared chordal distance r^2 is recomputed from x - y (see chordal_distances)
@@ -44,7 +46,7 @@ def fibonacci_sphere(n: int, start: int = 0, stop: int | None = None) -> np.ndar
     select rows ``start:stop`` of the set without building the rest (for
     chunked transforms of very large sets).
     """
-    n = _positive_int(n, "n")
+    n = check_integer(n, "n", low=1, integral_float=True)
     stop = n if stop is None else int(stop)
     if not 0 <= int(start) <= stop <= n:
         raise ValueError(f"need 0 <= start <= stop <= n, got start={start}, stop={stop}, n={n}")
@@ -138,30 +140,3 @@ def chordal_distances(X, Y=None) -> np.ndarray:
         d = X[i] - Y[j]
         g[i, j] = np.einsum("ij,ij->i", d, d)
     return np.sqrt(g, out=g)
-
-
-def check_unit_vectors(dirs, name: str = "dirs", atol: float = 1e-6) -> np.ndarray:
-    """Validate an ``(n, 3)`` array of finite unit vectors; return it as float64.
-
-    Raises ``ValueError`` naming ``name`` and what is wrong (shape, count of
-    non-finite rows, largest deviation from unit norm).
-    """
-    d = np.asarray(dirs, dtype=np.float64)
-    if d.ndim != 2 or d.shape[1] != 3:
-        raise ValueError(f"{name} must have shape (n, 3), got {d.shape}")
-    bad = ~np.isfinite(d).all(axis=1)
-    if bad.any():
-        raise ValueError(f"{name} has {int(bad.sum())} non-finite row(s) out of {len(d)}")
-    dev = np.abs(np.einsum("ij,ij->i", d, d) - 1.0)
-    if len(d) and dev.max() > atol:
-        raise ValueError(
-            f"{name} must hold unit vectors: {int((dev > atol).sum())} row(s) have "
-            f"| |x|^2 - 1 | > {atol} (largest {dev.max():.3g})"
-        )
-    return d
-
-
-def _positive_int(value, name: str) -> int:
-    if isinstance(value, bool) or int(value) != value or int(value) <= 0:
-        raise ValueError(f"{name} must be a positive integer, got {value!r}")
-    return int(value)

@@ -81,13 +81,11 @@ class SharedEvaluator:
     """
 
     def __init__(self, kernel: str, data: Datasets, mean="gls", cache_bytes=3e9, tridiagonal_min_points=6):
-        if kernel not in _kernels.HYPER_NAMES:
-            raise ValueError(f"unknown kernel {kernel!r}; expected one of {', '.join(_kernels.KERNEL_NAMES)}")
+        self.param = _kernels.HYPER_NAMES[_kernels.check_kernel_name(kernel)]
         self.kernel_name, self.data, self.mean = kernel, data, check_mean(mean)
         if int(tridiagonal_min_points) < 1:
             raise ValueError(f"tridiagonal_min_points must be >= 1, got {tridiagonal_min_points!r}")
         self.tridiagonal_min_points = int(tridiagonal_min_points)
-        self.param = _kernels.HYPER_NAMES[kernel]
         self.distances = chordal_distances(data.X)
         self.factorizations = 0  # guarded Choleskys
         self.tridiagonal_forms = 0  # K = Q T Q^T, one per v with many noise ratios
