@@ -17,7 +17,8 @@ likelihood eq 22 over ``sigma_f``).
 Several datasets observed at the same directions (columns of ``t``, shape
 ``(n, k)``) share one factorisation of ``Q'``: this is what makes a batch of
 scenes and rotations of one Fibonacci set cheap (DESIGN.md, "Where the time
-goes"). Every factorisation goes through :func:`gpcore.linalg.guarded_cholesky`.
+goes"). Every factorisation goes through :func:`gpcore.linalg.guarded_cholesky`;
+every kernel matrix is built by :func:`gpcore.kernels.kernel_matrix`.
 
 Numerics:
 
@@ -59,9 +60,8 @@ from ._checks import (
     check_targets,
     check_unit_vectors,
 )
-from .kernels import Kernel
+from .kernels import Kernel, kernel_matrix, kernel_row_blocks
 from .linalg import Factorization, guarded_cholesky
-from .sphere import chordal_distances
 
 __all__ = [
     "GaussianProcess",
@@ -73,22 +73,12 @@ __all__ = [
     "check_mean",
 ]
 
-# elements of one (rows x n) block of kernel values: ~4 MB temporaries stay in cache
-_CHUNK_ELEMENTS = 500_000
-
 
 def _context(kernel: Kernel, noise_ratio: float, n: int) -> str:
     return f"kernel {kernel!r}, noise_ratio={noise_ratio:g}, n={n}"
 
 
 # ---------------------------------------------------------------- Q' and its factor
-def _kernel_rows(kernel: Kernel, X, Y, start: int, stop: int) -> np.ndarray:
-    """``k(|x_i - y_j|)`` for rows ``start:stop`` of ``X`` against all of ``Y``
-    (distances exact near 0, tiny values flushed: see :func:`gpcore.sphere.chordal_distances`
-    and :meth:`gpcore.kernels.Kernel.__call__`)."""
-    return kernel(chordal_distances(X[start:stop], Y))
-
-
 def covariance_matrix(kernel, noise_ratio, X=None, *, distances=None, lower_only=False) -> np.ndarray:
     """``Q' = K + sn'^2 I`` (eqs 13, 22) from unit vectors ``X`` or chordal ``distances``.
 
@@ -97,9 +87,10 @@ def covariance_matrix(kernel, noise_ratio, X=None, *, distances=None, lower_only
     hyperparameter points share one point set) is given. ``distances`` are
     used as given; :func:`gpcore.sphere.chordal_distances` uses the Gram
     formula, whose ``r`` is off by ~1e-16 / r, so directions closer than ~1e-6
-    are better passed as ``X``. Built in row blocks into one ``(n, n)`` array
-    with the noise put on the diagonal in place, so the only ``n^2``
-    allocation is the result. The diagonal is exactly ``k(0) + sn'^2``.
+    are better passed as ``X``. Built by :func:`gpcore.kernels.kernel_matrix`
+    in row blocks into one ``(n, n)`` array with the noise put on the diagonal
+    in place, so the only ``n^2`` allocation is the result. The diagonal is
+    exactly ``k(0) + sn'^2``.
 
     ``lower_only=True`` fills only the lower triangle (the strict upper one is
     0) of a Fortran-ordered array: that is all the Cholesky factorisation
@@ -119,22 +110,9 @@ def covariance_matrix(kernel, noise_ratio, X=None, *, distances=None, lower_only
         n = len(distances)
         if n == 0:
             raise ValueError("distances must hold at least one sample direction")
-    # lower_only: a Fortran-ordered Q, whose lower triangle is the upper triangle
-    # of the C-ordered view Q.T, filled by rows (K is symmetric); LAPACK then
-    # needs no transposing copy
+    # lower_only: Fortran order, so that LAPACK factorises Q without a transposing copy
     Q = np.zeros((n, n), order="F") if lower_only else np.empty((n, n))
-    rows = Q.T if lower_only else Q
-    step = max(1, _CHUNK_ELEMENTS // n)
-    for s in range(0, n, step):
-        e = min(n, s + step)
-        c = s if lower_only else 0  # first column filled in this row block
-        rows[s:e, c:] = (
-            _kernel_rows(kernel, X, X[c:], s, e)
-            if X is not None
-            else kernel(distances[s:e, c:])
-        )
-        if lower_only:  # the part of the diagonal block below its diagonal
-            rows[s:e, s:e][np.tril_indices(e - s, -1)] = 0.0
+    kernel_matrix(kernel, X, distances=distances, lower_only=lower_only, out=Q)
     Q.flat[:: n + 1] = float(kernel(0.0)) + noise_ratio * noise_ratio
     return Q
 
@@ -271,17 +249,14 @@ class GaussianProcess:
         """
         self._check_fitted()
         Xs = check_unit_vectors(Xs, "Xs")
-        m, n = len(Xs), len(self.X)
-        f = np.empty((m, self._alpha2.shape[1]))
-        v = np.empty(m) if return_var else None
+        f = np.empty((len(Xs), self._alpha2.shape[1]))
+        v = np.empty(len(Xs)) if return_var else None
         k0 = float(self.kernel(0.0))
-        step = max(1, _CHUNK_ELEMENTS // n)
-        for s in range(0, m, step):
-            ks = _kernel_rows(self.kernel, Xs, self.X, s, s + step)
-            f[s : s + step] = ks @ self._alpha2
+        for s, e, _, ks in kernel_row_blocks(self.kernel, Xs, self.X):
+            f[s:e] = ks @ self._alpha2
             if return_var:
                 V = self.factorization.solve_lower(ks.T)
-                v[s : s + step] = np.maximum(0.0, k0 - np.einsum("ij,ij->j", V, V))
+                v[s:e] = np.maximum(0.0, k0 - np.einsum("ij,ij->j", V, V))
         f += self._mean2
         if self._one:
             f = f[:, 0]

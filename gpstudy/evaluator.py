@@ -36,8 +36,11 @@ from .datasets import Datasets
 
 __all__ = ["PointValues", "SharedEvaluator"]
 
-# cross-kernel row block: ~256k elements (2 MB) stays in cache
-_BLOCK_ELEMENTS = 262_144
+# Row blocks of the kernel matrices (gpcore.kernels.kernel_matrix), in kernel values.
+# The cross-kernel product K* @ alpha may round differently with other blocks, so its
+# block stays fixed (reproducible RMSEs); K(v) is elementwise: its block only fits the cache.
+_PRODUCT_BLOCK = 262_144
+_KERNEL_BLOCK = _PRODUCT_BLOCK // 4
 
 
 # ------------------------------------------------------------------ evaluation
@@ -136,8 +139,7 @@ class SharedEvaluator:
             kern = self.kernel(v)
             t0 = time.perf_counter()
             # lower triangle only (zeros above): the Cholesky and the tridiagonal form read nothing else
-            K = np.zeros((n, n))
-            _kernel_blocks(kern, self.distances, out=K, lower=True)
+            K = _kernels.kernel_matrix(kern, distances=self.distances, lower_only=True, block_elements=_KERNEL_BLOCK)
             self.seconds["kernel"] += time.perf_counter() - t0
             t_k = (time.perf_counter() - t0) / len(idx)
             rmse_here = any(with_rmse[i] for i in idx)
@@ -202,7 +204,10 @@ class SharedEvaluator:
         rs = {i: np.empty(D) for i in keys}
         for members, pixels, cross in zip(self._groups, self._pixels, self._cross):
             A = np.concatenate([alphas[i][0][:, members] for i in keys], axis=1)
-            pred = _kernel_blocks(kern, cross, right=A, pixels=pixels, X=data.X)
+            if cross is None:
+                pred = _kernels.kernel_matrix(kern, pixels, data.X, right=A, block_elements=_PRODUCT_BLOCK)
+            else:
+                pred = _kernels.kernel_matrix(kern, distances=cross, right=A, block_elements=_PRODUCT_BLOCK)
             pred += np.concatenate([alphas[i][1][members] for i in keys])
             ref = np.tile(data.reference[:, members], len(keys))
             e, e_sa = _rmse(pred, ref), _rmse(pred, ref, data.weights)
@@ -212,32 +217,3 @@ class SharedEvaluator:
                 rs[i][members] = e_sa[j * m : (j + 1) * m]
         for i in keys:
             out[i].rmse, out[i].rmse_sa = rm[i], rs[i]
-
-
-def _kernel_blocks(kern, r, *, out=None, right=None, pixels=None, X=None, lower=False):
-    """``k(r)`` (into ``out``) or ``k(r) @ right``, in row blocks of ~256k elements that stay in cache.
-
-    ``r`` is a distance matrix, or ``None`` to compute each block's distances
-    from ``pixels`` and ``X``. With ``out``, this is ``K`` of
-    :func:`gpcore.regression.covariance_matrix` with zero noise (its diagonal
-    is ``k(0) = 1`` exactly, ``r_ii = 0``), 3-4x faster than 32 MB blocks here;
-    ``lower=True`` fills only its lower triangle, diagonal included (half the
-    kernel evaluations; ``out`` keeps what it held above).
-    """
-    rows, cols = (len(r), r.shape[1]) if r is not None else (len(pixels), len(X))
-    block = max(1, _BLOCK_ELEMENTS // cols)
-    res = np.empty((rows, right.shape[1])) if right is not None else out
-    for s in range(0, rows, block):
-        e = min(rows, s + block)
-        if right is None and lower:
-            for i in range(s, e, max(1, (e - s) // 4)):  # sub-blocks follow the diagonal closely
-                j = min(e, i + max(1, (e - s) // 4))
-                res[i:j, :j] = kern(r[i:j, :j])
-            continue
-        rb = r[s:e] if r is not None else chordal_distances(pixels[s:e], X)
-        kb = kern(rb)
-        if right is not None:
-            res[s:e] = kb @ right
-        else:
-            res[s:e] = kb
-    return res

@@ -171,12 +171,84 @@ def test_gram_chunking_matches_unchunked(monkeypatch, chunk, name, value):
     k = build(name, value)
     X, Y = unit_vectors(45, seed=5), unit_vectors(23, seed=6)
     full, full_xy = k.gram(X), k.gram(X, Y)
-    monkeypatch.setattr(kernels, "_GRAM_CHUNK_ELEMENTS", chunk)
+    monkeypatch.setattr(kernels, "_BLOCK_ELEMENTS", chunk)
     K, K_xy = k.gram(X), k.gram(X, Y)
     np.testing.assert_allclose(K, full, rtol=0, atol=1e-13)
     np.testing.assert_allclose(K_xy, full_xy, rtol=0, atol=1e-13)
     np.testing.assert_array_equal(K, K.T)
     np.testing.assert_array_equal(np.diag(K), 1.0)
+
+
+# ----------------------------------------------------------------- kernel_matrix
+@pytest.mark.parametrize("block", [None, 1, 200, 10**7])
+@pytest.mark.parametrize("name, value", [("ks", 0.3), ("kp1", 0.9), ("kgd", 1.4)])
+def test_kernel_matrix_forms_agree(monkeypatch, block, name, value):
+    """Whole, lower-only (C and Fortran order) and product forms, from X or from distances."""
+    from gpcore.sphere import chordal_distances
+
+    k = build(name, value)
+    X, Y = unit_vectors(70, seed=7), unit_vectors(31, seed=8)
+    D = chordal_distances(X)
+    full = k(D)  # elementwise: the same values whatever the blocks
+    opts = dict(block_elements=block)
+    np.testing.assert_array_equal(kernels.kernel_matrix(k, distances=D, **opts), full)
+    for order in "CF":
+        out = np.full((70, 70), np.nan, order=order)
+        low = kernels.kernel_matrix(k, distances=D, lower_only=True, out=out, **opts)
+        assert low is out
+        np.testing.assert_array_equal(low[np.tril_indices(70)], full[np.tril_indices(70)])
+        assert np.isnan(low[np.triu_indices(70, 1)]).all()  # the rest of out is left alone
+        lx = kernels.kernel_matrix(k, X, lower_only=True, out=np.zeros((70, 70), order=order), **opts)
+        np.testing.assert_allclose(lx, np.tril(full), rtol=0, atol=1e-13)
+        assert np.all(np.triu(lx, 1) == 0.0) and np.all(np.diag(lx) == 1.0)
+    np.testing.assert_array_equal(kernels.kernel_matrix(k, distances=D, lower_only=True), np.tril(full))
+    np.testing.assert_allclose(kernels.kernel_matrix(k, X, Y, **opts), k.gram(X, Y), rtol=0, atol=1e-13)
+    right = np.random.default_rng(9).standard_normal((31, 4))
+    Kxy = k(chordal_distances(X, Y))
+    np.testing.assert_allclose(kernels.kernel_matrix(k, X, Y, right=right, **opts), Kxy @ right, atol=1e-12)
+    np.testing.assert_allclose(
+        kernels.kernel_matrix(k, distances=chordal_distances(X, Y), right=right, **opts), Kxy @ right, atol=1e-12
+    )
+
+
+def test_kernel_row_blocks_cover_the_asked_columns():
+    k = make("kp0", ls=0.5)
+    X = unit_vectors(23, seed=10)
+    columns = {None: lambda s, e: (0, 23), "lower": lambda s, e: (0, e), "upper": lambda s, e: (s, 23)}
+    for triangle, cols in columns.items():
+        rows = []
+        for s, e, c, kb in kernels.kernel_row_blocks(k, X, triangle=triangle, block_elements=50):
+            assert (c, c + kb.shape[1]) == cols(s, e) and kb.shape[0] == e - s
+            np.testing.assert_allclose(kb, k.gram(X)[s:e, c : c + kb.shape[1]], rtol=0, atol=1e-13)
+            rows.append((s, e))
+        assert rows == [(s, min(s + 2, 23)) for s in range(0, 23, 2)]  # 50 // 23 = 2 rows a block
+
+
+def test_kernel_matrix_validation():
+    k = make("ks", ls=0.3)
+    X = unit_vectors(5, seed=11)
+    with pytest.raises(ValueError, match="exactly one of X or distances"):
+        kernels.kernel_matrix(k)
+    with pytest.raises(ValueError, match="exactly one of X or distances"):
+        kernels.kernel_matrix(k, X, distances=np.zeros((5, 5)))
+    with pytest.raises(ValueError, match="Y goes with X"):
+        kernels.kernel_matrix(k, Y=X, distances=np.zeros((5, 5)))
+    with pytest.raises(ValueError, match="distances"):
+        kernels.kernel_matrix(k, distances=np.zeros(5))
+    with pytest.raises(ValueError, match="Y must have shape"):
+        kernels.kernel_matrix(k, X, X[:, :2])
+    with pytest.raises(ValueError, match="square"):
+        kernels.kernel_matrix(k, X, X[:3], lower_only=True)
+    with pytest.raises(ValueError, match="right"):
+        kernels.kernel_matrix(k, X, right=np.ones((4, 2)))
+    with pytest.raises(ValueError, match="right"):
+        kernels.kernel_matrix(k, X, right=np.ones((5, 2)), lower_only=True)
+    with pytest.raises(ValueError, match="out must have shape"):
+        kernels.kernel_matrix(k, X, out=np.zeros((5, 4)))
+    with pytest.raises(ValueError, match="triangle"):
+        next(kernels.kernel_row_blocks(k, X, triangle="both"))
+    with pytest.raises(ValueError, match="kernel"):
+        kernels.kernel_matrix(lambda r: r, X)
 
 
 @pytest.mark.parametrize("name, value", [("ks", 0.4), ("kp0", 0.4), ("kp1", 1.4), ("kgd", 1.5)])

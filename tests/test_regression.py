@@ -163,7 +163,7 @@ def test_chunked_prediction_matches_one_block(monkeypatch):
     Xs = _test_dirs(250)
     gp = GaussianProcess(kernels.make("ks", ls=0.4), 0.1).fit(X, T)
     f1, v1 = gp.predict(Xs, return_var=True)
-    monkeypatch.setattr(regression, "_CHUNK_ELEMENTS", 7 * 60)  # 7 test rows per block
+    monkeypatch.setattr(kernels, "_BLOCK_ELEMENTS", 7 * 60)  # 7 test rows per block
     f2, v2 = gp.predict(Xs, return_var=True)
     np.testing.assert_allclose(f1, f2, rtol=1e-13, atol=1e-15)  # BLAS blocking: last bits
     np.testing.assert_allclose(v1, v2, rtol=1e-13)
@@ -174,7 +174,7 @@ def test_covariance_matrix_paths_agree(monkeypatch):
     k = kernels.make("kp1", ls=0.9)
     ref = k.gram(X) + 0.09 * np.eye(70)
     np.testing.assert_allclose(covariance_matrix(k, 0.3, X), ref, rtol=0, atol=1e-14)
-    monkeypatch.setattr(regression, "_CHUNK_ELEMENTS", 5 * 70)
+    monkeypatch.setattr(kernels, "_BLOCK_ELEMENTS", 5 * 70)
     Qd = covariance_matrix(k, 0.3, distances=sphere.chordal_distances(X))
     np.testing.assert_allclose(Qd, ref, rtol=0, atol=1e-14)
     assert np.all(np.diagonal(Qd) == 1.09)
@@ -197,7 +197,7 @@ def test_small_distances_are_accurate(sep):
     Q = covariance_matrix(k, 0.0, X)
     np.testing.assert_allclose(1.0 - Q, 1.0 - k(R), rtol=1e-6, atol=1e-16)
     gp = GaussianProcess(k, 0.1).fit(X, [1.0, 2.0, 3.0])
-    Ks = 1.0 - regression._kernel_rows(k, X, X, 0, 3)
+    Ks = 1.0 - kernels.kernel_matrix(k, X, X)  # the cross-kernel rows of predict
     np.testing.assert_allclose(Ks, 1.0 - k(R), rtol=1e-6, atol=1e-16)
     assert np.all(np.diagonal(Ks) == 0.0)  # a point against itself: r = 0 exactly
     assert np.isfinite(gp.predict(X)).all()
