@@ -21,6 +21,7 @@ rotation, and applied to the ``alpha`` of every scene and noise ratio of that
 from __future__ import annotations
 
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import numpy as np
@@ -42,6 +43,9 @@ __all__ = ["PointValues", "SharedEvaluator"]
 _PRODUCT_BLOCK = 262_144
 _KERNEL_BLOCK = _PRODUCT_BLOCK // 4
 
+#: the steps of SharedEvaluator.seconds
+STEPS = ("kernel", "factor", "solves", "rmse")
+
 
 # ------------------------------------------------------------------ evaluation
 @dataclass
@@ -50,7 +54,10 @@ class PointValues:
 
     ``ll`` (D,) profiled log likelihood (eq 25; ``-inf`` if the factorisation
     failed), ``rmse``/``rmse_sa`` (D,) plain and solid-angle-weighted RMSE or
-    ``None`` when not asked; ``relative_jitter`` of the guarded Cholesky.
+    ``None`` when not asked; ``relative_jitter`` of the guarded Cholesky;
+    ``seconds`` of wall time spent on the point, with an equal share of each
+    step it shared with other points (``K(v)``, the tridiagonal form, the RMSE
+    pass).
     """
 
     v: float
@@ -61,6 +68,30 @@ class PointValues:
     relative_jitter: float = 0.0
     failed: bool = False
     seconds: float = 0.0
+
+
+class _StepTimer:
+    """Wall seconds per step, in total (``totals``) and per point (``points``).
+
+    ``with timer(step, points):`` adds the time of the block to
+    ``totals[step]`` and an equal share of it to ``points[i]`` for each ``i``
+    of ``points`` (the points the step served), also when the block raises.
+    """
+
+    def __init__(self, steps):
+        self.totals = dict.fromkeys(steps, 0.0)
+        self.points: dict = {}
+
+    @contextmanager
+    def __call__(self, step, points):
+        t0 = time.perf_counter()
+        try:
+            yield
+        finally:
+            dt = time.perf_counter() - t0
+            self.totals[step] += dt
+            for i in points:
+                self.points[i] = self.points.get(i, 0.0) + dt / len(points)
 
 
 class SharedEvaluator:
@@ -78,9 +109,16 @@ class SharedEvaluator:
         distinct rotation); beyond it they are recomputed block by block.
     tridiagonal_min_points : int
         A ``v`` asked at this many noise ratios or more in one call is
-        tridiagonalised once (:class:`gpcore.linalg.ShiftedTridiagonal`, ~4.4
-        Choleskys at n = 2000 here) and each noise ratio then costs ``O(n)`` plus
-        the half solves; below it, one guarded Cholesky per point.
+        tridiagonalised once (:class:`gpcore.linalg.ShiftedTridiagonal`, the
+        work of about four Choleskys) and each noise ratio then costs ``O(n)``
+        plus the half solves; below it, one guarded Cholesky per point.
+
+    Counters: ``factorizations`` (guarded Choleskys), ``tridiagonal_forms``,
+    ``shift_factors`` (noise ratios factored from a tridiagonal form),
+    ``tridiagonal_fallbacks`` (... that needed the guarded Cholesky instead),
+    ``rmse_passes``; ``seconds`` holds the wall seconds per step of
+    :data:`STEPS`: kernel matrices, factorisations (Cholesky and tridiagonal),
+    eq 25 and ``alpha`` solves, RMSE passes.
     """
 
     def __init__(self, kernel: str, data: Datasets, mean="gls", cache_bytes=3e9, tridiagonal_min_points=6):
@@ -90,14 +128,10 @@ class SharedEvaluator:
             raise ValueError(f"tridiagonal_min_points must be >= 1, got {tridiagonal_min_points!r}")
         self.tridiagonal_min_points = int(tridiagonal_min_points)
         self.distances = chordal_distances(data.X)
-        self.factorizations = 0  # guarded Choleskys
-        self.tridiagonal_forms = 0  # K = Q T Q^T, one per v with many noise ratios
-        self.shift_factors = 0  # noise ratios factored from a tridiagonal form
-        self.tridiagonal_fallbacks = 0  # ... that needed the guarded Cholesky instead
-        self.rmse_passes = 0
-        #: wall seconds per step: kernel matrices, factorisations (Cholesky and tridiagonal),
-        #: eq 25 + alpha solves, RMSE passes
-        self.seconds = {"kernel": 0.0, "factor": 0.0, "solves": 0.0, "rmse": 0.0}
+        self.factorizations = self.tridiagonal_forms = self.shift_factors = 0
+        self.tridiagonal_fallbacks = self.rmse_passes = 0
+        self._timer = _StepTimer(STEPS)
+        self.seconds = self._timer.totals
         self._groups = []
         if data.has_rmse:
             R = data.rotations
@@ -130,53 +164,59 @@ class SharedEvaluator:
             raise ValueError("with_rmse needs one flag per point")
         if any(with_rmse) and not self.data.has_rmse:
             raise ValueError("RMSE asked but the datasets carry no eval_dirs/reference")
-        T, n = self.data.targets, self.data.n
-        out = [None] * len(points)
         by_v: dict = {}
         for i, (v, _) in enumerate(points):
             by_v.setdefault(v, []).append(i)
+        out = [None] * len(points)
+        self._timer.points.clear()
         for v, idx in by_v.items():
-            kern = self.kernel(v)
-            t0 = time.perf_counter()
-            # lower triangle only (zeros above): the Cholesky and the tridiagonal form read nothing else
-            K = _kernels.kernel_matrix(kern, distances=self.distances, lower_only=True, block_elements=_KERNEL_BLOCK)
-            self.seconds["kernel"] += time.perf_counter() - t0
-            t_k = (time.perf_counter() - t0) / len(idx)
-            rmse_here = any(with_rmse[i] for i in idx)
-            alphas = {}
-            tri = None
-            if len(idx) >= self.tridiagonal_min_points:
-                t0 = time.perf_counter()
-                tri = ShiftedTridiagonal(K, context=f"kernel {kern!r}, n={n}")
-                self.tridiagonal_forms += 1
-                self.seconds["factor"] += time.perf_counter() - t0
-            for i in idx:
-                t0 = time.perf_counter()
-                sn = points[i][1]
-                try:
-                    fact = self._factor(K, tri, kern, sn)
-                except CholeskyError:
-                    out[i] = PointValues(v, sn, np.full(T.shape[1], -np.inf), failed=True)
-                    if rmse_here:
-                        out[i].rmse = out[i].rmse_sa = np.full(T.shape[1], np.inf)
-                    continue
-                t1 = time.perf_counter()
-                self.seconds["factor"] += t1 - t0
-                w = whitened_residuals(fact, T, self.mean)  # one half solve for eq 25 and alpha
-                ll = np.atleast_1d(profiled_log_likelihood_from_whitened(w, fact.logdet())[0])
-                out[i] = PointValues(v, sn, ll, relative_jitter=fact.info.relative_jitter)
-                if rmse_here:
-                    alphas[i] = (fact.solve_upper(w.z) * w.scale, w.mean_value)
-                self.seconds["solves"] += time.perf_counter() - t1
-                out[i].seconds = time.perf_counter() - t0 + t_k
-            if alphas:
-                t0 = time.perf_counter()
-                self._rmse_pass(kern, alphas, out)
-                self.seconds["rmse"] += time.perf_counter() - t0
-                dt = (time.perf_counter() - t0) / len(alphas)
-                for i in alphas:
-                    out[i].seconds += dt
+            self._evaluate_v(v, {i: points[i][1] for i in idx}, any(with_rmse[i] for i in idx), out)
+        for i, values in enumerate(out):
+            values.seconds = self._timer.points.get(i, 0.0)
         return out
+
+    def _evaluate_v(self, v, noise_ratios, with_rmse, out):
+        """``out[i]`` for every point ``i`` of ``noise_ratios`` (``{i: sn'}``), all at ``v``."""
+        kern, idx = self.kernel(v), list(noise_ratios)
+        with self._timer("kernel", idx):
+            K = self._lower_kernel_matrix(kern)
+        tri = None
+        if len(idx) >= self.tridiagonal_min_points:
+            with self._timer("factor", idx):
+                tri = ShiftedTridiagonal(K, context=f"kernel {kern!r}, n={len(K)}")
+            self.tridiagonal_forms += 1
+        alphas = {}
+        for i, sn in noise_ratios.items():
+            out[i], alpha = self._point(K, tri, kern, v, sn, with_rmse, i)
+            if alpha is not None:
+                alphas[i] = alpha
+        if alphas:
+            with self._timer("rmse", list(alphas)):
+                self._rmse_pass(kern, alphas, out)
+
+    def _lower_kernel_matrix(self, kern) -> np.ndarray:
+        """``K(v)``, lower triangle only (zeros above): the Cholesky and the tridiagonal form read nothing else."""
+        return _kernels.kernel_matrix(kern, distances=self.distances, lower_only=True, block_elements=_KERNEL_BLOCK)
+
+    def _point(self, K, tri, kern, v, sn, with_rmse, i):
+        """``(PointValues, alpha)`` at ``(v, sn)``; ``alpha = (Q'^-1 (t - f_c), f_c)`` when ``with_rmse``.
+
+        A failed factorisation gives ``ll = -inf`` (and ``rmse = inf``) and no ``alpha``.
+        """
+        D = self.data.targets.shape[1]
+        try:
+            with self._timer("factor", [i]):
+                fact = self._factor(K, tri, kern, sn)
+        except CholeskyError:
+            failed = PointValues(v, sn, np.full(D, -np.inf), failed=True)
+            if with_rmse:
+                failed.rmse = failed.rmse_sa = np.full(D, np.inf)
+            return failed, None
+        with self._timer("solves", [i]):
+            w = whitened_residuals(fact, self.data.targets, self.mean)  # one half solve for eq 25 and alpha
+            ll = np.atleast_1d(profiled_log_likelihood_from_whitened(w, fact.logdet())[0])
+            alpha = (fact.solve_upper(w.z) * w.scale, w.mean_value) if with_rmse else None
+        return PointValues(v, sn, ll, relative_jitter=fact.info.relative_jitter), alpha
 
     def _factor(self, K, tri, kern, sn):
         """Factor of ``K + sn^2 I``: from the tridiagonal form when there is one, else the guarded Cholesky.
