@@ -20,7 +20,7 @@ __all__ = [
     "luminance",
 ]
 
-# Rec. 709 / sRGB primaries, linear light (the issue and the paper: Y of RGB).
+# Rec. 709 / sRGB primaries, linear light: the luminance Y of a linear RGB map
 LUMINANCE_WEIGHTS = np.array([0.2126, 0.7152, 0.0722])
 
 

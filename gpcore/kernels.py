@@ -122,13 +122,11 @@ class Kernel:
 
         Values below ``1e-30`` in magnitude are returned as 0. Next to
         ``k(0) = 1`` they change nothing in float64: zeroing them moves a row
-        of ``K`` by at most ``n 1e-30`` (4e-26 at n = 4000), twenty orders of
+        of ``K`` by at most ``n 1e-30`` (4e-26 for n = 4000), twenty orders of
         magnitude below the smallest eigenvalue of ``K + sn'^2 I`` the
         learners use (``sn' >= 1e-3``). Left in ``K``, their products
-        underflow to subnormal numbers inside the Cholesky factorisation,
-        which is then up to 2.7x slower (ks with ``ls = 0.0115`` at n = 4000:
-        1.50 s with a 1e-150 threshold, 0.68 s with 1e-30, same ``ln |K|`` to
-        13 digits).
+        underflow to subnormal numbers inside the Cholesky factorisation, and
+        arithmetic on subnormals is slow.
         """
         r = np.asarray(r, dtype=np.float64)
         v = self.value

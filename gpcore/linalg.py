@@ -74,9 +74,9 @@ class Factorization:
     """Lower Cholesky factor of ``A + jitter I`` and how it was obtained.
 
     ``c`` is LAPACK's in-place result: its lower triangle is the factor, its
-    strict upper triangle still holds ``A`` (zeroing it costs a pass over the
-    matrix, a third of the factorisation time at n = 4000; every solve reads the
-    lower triangle only). :attr:`L` gives the clean triangle, built on demand.
+    strict upper triangle still holds ``A``: every solve reads the lower
+    triangle only, so the factor is not cleaned (that would cost another pass
+    over the matrix). :attr:`L` gives the clean triangle, built on demand.
     """
 
     c: np.ndarray

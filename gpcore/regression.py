@@ -16,8 +16,9 @@ likelihood eq 22 over ``sigma_f``).
 
 Several datasets observed at the same directions (columns of ``t``, shape
 ``(n, k)``) share one factorisation of ``Q'``: this is what makes a batch of
-scenes and rotations of one Fibonacci set cheap (DESIGN.md, "Where the time
-goes"). Every factorisation goes through :func:`gpcore.linalg.guarded_cholesky`;
+scenes and rotations of one Fibonacci set cheap, since the ``O(n^3)``
+factorisation is paid once and each dataset adds only ``O(n^2)`` triangular
+solves. Every factorisation goes through :func:`gpcore.linalg.guarded_cholesky`;
 every kernel matrix is built by :func:`gpcore.kernels.kernel_matrix`.
 
 Numerics:
@@ -29,8 +30,8 @@ Numerics:
   ``sqrt(2 - 2 x.y)`` gives ``~1e-8`` for a point with itself), so kernels that
   are linear in ``r`` at 0 (kp0, kgd) see exact self- and near-duplicate distances;
 - kernel values below 1e-30 in magnitude are stored as 0: they are nothing
-  next to ``k(0) = 1``, but their products underflow to subnormal numbers and
-  slow the n = 4000 Cholesky of ks with a small ``ls`` up to seven-fold;
+  next to ``k(0) = 1``, but their products underflow to subnormal numbers,
+  on which the Cholesky factorisation is slow (ks with a small ``ls`` has many);
 - ``Q'`` may need jitter when ``noise_ratio`` is 0: ks with a large ``ls`` or
   (near-)duplicate directions make ``K`` numerically singular, and the guarded
   Cholesky adds the smallest relative jitter that works and records it in

@@ -49,7 +49,7 @@ __all__ = ["legendre_coefficients", "legendre_series", "asymptotic_slope", "pape
 
 # extra Gauss-Legendre nodes beyond lmax for kp0/kp1 (exactness needs lmax + 4)
 _KP_EXTRA_NODES = 6
-# Newton steps for the Gauss-Legendre nodes (quadratic convergence: 3-4 are used)
+# most Newton steps for the Gauss-Legendre nodes (convergence is quadratic: a few suffice)
 _NEWTON_MAX_STEPS = 20
 
 
@@ -88,11 +88,11 @@ def _gauss_legendre(n: int) -> tuple[np.ndarray, np.ndarray]:
     """``n``-point Gauss-Legendre nodes (ascending) and weights on ``[-1, 1]``.
 
     Newton's method on ``P_n`` from the usual cosine guesses, weights
-    ``2 / ((1 - x^2) P_n'(x)^2)``: O(n^2) work. Against a long-double
-    reference at n = 1200 the worst (edge) weight is off by 2e-11 relative,
-    against 1.2e-8 for ``numpy.polynomial.legendre.leggauss`` (which is also
-    O(n^3)) and ``scipy.special.roots_legendre``; that makes kp a_l ~10x
-    more accurate (``test_kp0_on_whole_sphere_is_scaled_kgd``).
+    ``2 / ((1 - x^2) P_n'(x)^2)``: O(n^2) work. The worst (edge) weights
+    are accurate to ~2e-11 relative at n = 1200 (against a long-double
+    reference), where ``numpy.polynomial.legendre.leggauss`` (O(n^3) work)
+    and ``scipy.special.roots_legendre`` give ~1e-8; the kp ``a_l`` are the
+    more accurate for it (``test_kp0_on_whole_sphere_is_scaled_kgd``).
     """
     x = np.cos(np.pi * (np.arange((n + 1) // 2) + 0.75) / (n + 0.5))  # positive half
     for _ in range(_NEWTON_MAX_STEPS):

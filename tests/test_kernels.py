@@ -164,9 +164,9 @@ def test_gram_symmetric_version_agrees_with_two_argument_version():
 def test_gram_chunking_matches_unchunked(monkeypatch, chunk, name, value):
     """Row chunks reproduce the one-block result.
 
-    Not bit for bit: BLAS picks a different micro-kernel for a short block of
-    rows, so ``x . y`` can move by 1 ulp (measured: 1.1e-16), which moves
-    ``k`` by ~1e-15 here. A misplaced or skipped chunk would be an O(1) error.
+    Not bit for bit: BLAS may pick a different micro-kernel for a short block
+    of rows, so ``x . y`` can move by 1 ulp (~1e-16), which moves ``k`` by
+    ~1e-15 here. A misplaced or skipped chunk would be an O(1) error.
     """
     k = build(name, value)
     X, Y = unit_vectors(45, seed=5), unit_vectors(23, seed=6)
