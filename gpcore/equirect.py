@@ -8,7 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .sphere import angles_from_directions, check_unit_vectors, directions_from_angles
+from ._checks import check_unit_vectors
+from .sphere import angles_from_directions, directions_from_angles
 
 __all__ = [
     "pixel_angles",
@@ -19,7 +20,7 @@ __all__ = [
     "luminance",
 ]
 
-# Rec. 709 / sRGB primaries, linear light (the issue and the paper: Y of RGB).
+# Rec. 709 / sRGB primaries, linear light: the luminance Y of a linear RGB map
 LUMINANCE_WEIGHTS = np.array([0.2126, 0.7152, 0.0722])
 
 

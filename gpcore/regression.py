@@ -16,8 +16,10 @@ likelihood eq 22 over ``sigma_f``).
 
 Several datasets observed at the same directions (columns of ``t``, shape
 ``(n, k)``) share one factorisation of ``Q'``: this is what makes a batch of
-scenes and rotations of one Fibonacci set cheap (DESIGN.md, "Where the time
-goes"). Every factorisation goes through :func:`gpcore.linalg.guarded_cholesky`.
+scenes and rotations of one Fibonacci set cheap, since the ``O(n^3)``
+factorisation is paid once and each dataset adds only ``O(n^2)`` triangular
+solves. Every factorisation goes through :func:`gpcore.linalg.guarded_cholesky`;
+every kernel matrix is built by :func:`gpcore.kernels.kernel_matrix`.
 
 Numerics:
 
@@ -28,8 +30,8 @@ Numerics:
   ``sqrt(2 - 2 x.y)`` gives ``~1e-8`` for a point with itself), so kernels that
   are linear in ``r`` at 0 (kp0, kgd) see exact self- and near-duplicate distances;
 - kernel values below 1e-30 in magnitude are stored as 0: they are nothing
-  next to ``k(0) = 1``, but their products underflow to subnormal numbers and
-  slow the n = 4000 Cholesky of ks with a small ``ls`` up to seven-fold;
+  next to ``k(0) = 1``, but their products underflow to subnormal numbers,
+  on which the Cholesky factorisation is slow (ks with a small ``ls`` has many);
 - ``Q'`` may need jitter when ``noise_ratio`` is 0: ks with a large ``ls`` or
   (near-)duplicate directions make ``K`` numerically singular, and the guarded
   Cholesky adds the smallest relative jitter that works and records it in
@@ -47,13 +49,20 @@ Use::
 from __future__ import annotations
 
 from dataclasses import dataclass
-from numbers import Real
 
 import numpy as np
 
-from .kernels import Kernel
+from ._checks import (
+    MEAN_CHOICES,
+    check_kernel,
+    check_mean,
+    check_nonnegative,
+    check_square_matrix,
+    check_targets,
+    check_unit_vectors,
+)
+from .kernels import Kernel, kernel_matrix, kernel_row_blocks
 from .linalg import Factorization, guarded_cholesky
-from .sphere import check_unit_vectors, chordal_distances
 
 __all__ = [
     "GaussianProcess",
@@ -62,52 +71,8 @@ __all__ = [
     "Whitened",
     "whitened_residuals",
     "MEAN_CHOICES",
+    "check_mean",
 ]
-
-#: accepted string values of ``mean`` (a float is accepted too)
-MEAN_CHOICES = ("gls", "sample")
-
-# elements of one (rows x n) block of kernel values: ~4 MB temporaries stay in cache
-_CHUNK_ELEMENTS = 500_000
-
-
-# ---------------------------------------------------------------- validation
-def check_kernel(kernel) -> Kernel:
-    """``kernel`` if it is a :class:`gpcore.kernels.Kernel`, else ``ValueError``."""
-    if not isinstance(kernel, Kernel):
-        raise ValueError(f"kernel must be a gpcore.kernels.Kernel, got {type(kernel).__name__}")
-    return kernel
-
-
-def check_noise_ratio(noise_ratio) -> float:
-    """``noise_ratio`` as a float ``>= 0``, finite; ``ValueError`` naming it otherwise."""
-    if isinstance(noise_ratio, (bool, np.bool_)) or not isinstance(noise_ratio, Real):
-        raise ValueError(f"noise_ratio must be a real number, got {noise_ratio!r}")
-    value = float(noise_ratio)
-    if not np.isfinite(value) or value < 0.0:
-        raise ValueError(f"noise_ratio must be finite and >= 0, got {noise_ratio!r}")
-    return value
-
-
-def check_mean(mean):
-    """``"gls"``, ``"sample"`` or a finite float; ``ValueError`` naming ``mean`` otherwise."""
-    if isinstance(mean, str):
-        if mean not in MEAN_CHOICES:
-            raise ValueError(f"mean must be 'gls', 'sample' or a number, got {mean!r}")
-        return mean
-    if isinstance(mean, (bool, np.bool_)) or not isinstance(mean, Real) or not np.isfinite(mean):
-        raise ValueError(f"mean must be 'gls', 'sample' or a finite number, got {mean!r}")
-    return float(mean)
-
-
-def check_targets(t, n: int, name: str = "t") -> tuple[np.ndarray, bool]:
-    """``t`` of shape ``(n,)`` or ``(n, k)``, finite, as ``((n, k) float64, was_1d)``."""
-    t = np.asarray(t, dtype=np.float64)
-    if t.ndim not in (1, 2) or t.shape[0] != n or (t.ndim == 2 and t.shape[1] == 0):
-        raise ValueError(f"{name} must have shape ({n},) or ({n}, k) with k >= 1, got {t.shape}")
-    if not np.isfinite(t).all():
-        raise ValueError(f"{name} has {int((~np.isfinite(t)).sum())} non-finite value(s)")
-    return (t[:, None] if t.ndim == 1 else t), t.ndim == 1
 
 
 def _context(kernel: Kernel, noise_ratio: float, n: int) -> str:
@@ -115,13 +80,6 @@ def _context(kernel: Kernel, noise_ratio: float, n: int) -> str:
 
 
 # ---------------------------------------------------------------- Q' and its factor
-def _kernel_rows(kernel: Kernel, X, Y, start: int, stop: int) -> np.ndarray:
-    """``k(|x_i - y_j|)`` for rows ``start:stop`` of ``X`` against all of ``Y``
-    (distances exact near 0, tiny values flushed: see :func:`gpcore.sphere.chordal_distances`
-    and :meth:`gpcore.kernels.Kernel.__call__`)."""
-    return kernel(chordal_distances(X[start:stop], Y))
-
-
 def covariance_matrix(kernel, noise_ratio, X=None, *, distances=None, lower_only=False) -> np.ndarray:
     """``Q' = K + sn'^2 I`` (eqs 13, 22) from unit vectors ``X`` or chordal ``distances``.
 
@@ -130,9 +88,10 @@ def covariance_matrix(kernel, noise_ratio, X=None, *, distances=None, lower_only
     hyperparameter points share one point set) is given. ``distances`` are
     used as given; :func:`gpcore.sphere.chordal_distances` uses the Gram
     formula, whose ``r`` is off by ~1e-16 / r, so directions closer than ~1e-6
-    are better passed as ``X``. Built in row blocks into one ``(n, n)`` array
-    with the noise put on the diagonal in place, so the only ``n^2``
-    allocation is the result. The diagonal is exactly ``k(0) + sn'^2``.
+    are better passed as ``X``. Built by :func:`gpcore.kernels.kernel_matrix`
+    in row blocks into one ``(n, n)`` array with the noise put on the diagonal
+    in place, so the only ``n^2`` allocation is the result. The diagonal is
+    exactly ``k(0) + sn'^2``.
 
     ``lower_only=True`` fills only the lower triangle (the strict upper one is
     0) of a Fortran-ordered array: that is all the Cholesky factorisation
@@ -141,35 +100,20 @@ def covariance_matrix(kernel, noise_ratio, X=None, *, distances=None, lower_only
     in the last bit (row blocks are separate products).
     """
     kernel = check_kernel(kernel)
-    noise_ratio = check_noise_ratio(noise_ratio)
+    noise_ratio = check_nonnegative(noise_ratio, "noise_ratio")
     if (X is None) == (distances is None):
         raise ValueError("give exactly one of X or distances")
     if X is not None:
-        X = check_unit_vectors(X, "X")
+        X = check_unit_vectors(X, "X", nonempty=True)
         n = len(X)
     else:
-        distances = np.asarray(distances, dtype=np.float64)
-        n = distances.shape[0] if distances.ndim == 2 else -1
-        if distances.ndim != 2 or distances.shape != (n, n):
-            raise ValueError(f"distances must be a square (n, n) matrix, got {distances.shape}")
-    if n == 0:
-        raise ValueError("need at least one sample direction")
-    # lower_only: a Fortran-ordered Q, whose lower triangle is the upper triangle
-    # of the C-ordered view Q.T, filled by rows (K is symmetric); LAPACK then
-    # needs no transposing copy
+        distances = check_square_matrix(distances, "distances", finite=False)
+        n = len(distances)
+        if n == 0:
+            raise ValueError("distances must hold at least one sample direction")
+    # lower_only: Fortran order, so that LAPACK factorises Q without a transposing copy
     Q = np.zeros((n, n), order="F") if lower_only else np.empty((n, n))
-    rows = Q.T if lower_only else Q
-    step = max(1, _CHUNK_ELEMENTS // n)
-    for s in range(0, n, step):
-        e = min(n, s + step)
-        c = s if lower_only else 0  # first column filled in this row block
-        rows[s:e, c:] = (
-            _kernel_rows(kernel, X, X[c:], s, e)
-            if X is not None
-            else kernel(distances[s:e, c:])
-        )
-        if lower_only:  # the part of the diagonal block below its diagonal
-            rows[s:e, s:e][np.tril_indices(e - s, -1)] = 0.0
+    kernel_matrix(kernel, X, distances=distances, lower_only=lower_only, out=Q)
     Q.flat[:: n + 1] = float(kernel(0.0)) + noise_ratio * noise_ratio
     return Q
 
@@ -265,7 +209,7 @@ class GaussianProcess:
 
     def __init__(self, kernel, noise_ratio, mean="gls"):
         self.kernel = check_kernel(kernel)
-        self.noise_ratio = check_noise_ratio(noise_ratio)
+        self.noise_ratio = check_nonnegative(noise_ratio, "noise_ratio")
         self.mean = check_mean(mean)
 
     def __repr__(self) -> str:
@@ -273,9 +217,7 @@ class GaussianProcess:
 
     def fit(self, X, t) -> "GaussianProcess":
         """Factorise ``Q'`` once and solve for every column of ``t``; returns ``self``."""
-        X = check_unit_vectors(X, "X")
-        if len(X) == 0:
-            raise ValueError("X must hold at least one direction")
+        X = check_unit_vectors(X, "X", nonempty=True)
         t2, one = check_targets(t, len(X))
         fact = factorize(self.kernel, self.noise_ratio, X)
         w = whitened_residuals(fact, t2, self.mean)
@@ -308,17 +250,14 @@ class GaussianProcess:
         """
         self._check_fitted()
         Xs = check_unit_vectors(Xs, "Xs")
-        m, n = len(Xs), len(self.X)
-        f = np.empty((m, self._alpha2.shape[1]))
-        v = np.empty(m) if return_var else None
+        f = np.empty((len(Xs), self._alpha2.shape[1]))
+        v = np.empty(len(Xs)) if return_var else None
         k0 = float(self.kernel(0.0))
-        step = max(1, _CHUNK_ELEMENTS // n)
-        for s in range(0, m, step):
-            ks = _kernel_rows(self.kernel, Xs, self.X, s, s + step)
-            f[s : s + step] = ks @ self._alpha2
+        for s, e, _, ks in kernel_row_blocks(self.kernel, Xs, self.X):
+            f[s:e] = ks @ self._alpha2
             if return_var:
                 V = self.factorization.solve_lower(ks.T)
-                v[s : s + step] = np.maximum(0.0, k0 - np.einsum("ij,ij->j", V, V))
+                v[s:e] = np.maximum(0.0, k0 - np.einsum("ij,ij->j", V, V))
         f += self._mean2
         if self._one:
             f = f[:, 0]
