@@ -154,6 +154,18 @@ def check_vector(a, name: str, *, min_length: int = 1) -> np.ndarray:
     return v
 
 
+def check_equirect_map(image, name: str = "image", *, nonnegative: bool = False) -> np.ndarray:
+    """A finite ``(H, 2 H)`` float64 equirect image (with ``nonnegative``, no value below 0: a luminance)."""
+    img = np.asarray(image, dtype=np.float64)
+    if img.ndim != 2 or img.shape[0] < 1 or img.shape[1] != 2 * img.shape[0]:
+        raise ValueError(f"{name} must be an (H, 2H) equirect map, got shape {img.shape}")
+    if not np.isfinite(img).all():
+        raise ValueError(f"{name} has {_count_non_finite(img)} non-finite pixel(s)")
+    if nonnegative and np.any(img < 0):
+        raise ValueError(f"{name} has {int((img < 0).sum())} negative pixel(s)")
+    return img
+
+
 def check_square_matrix(A, name: str, *, context: str = "", finite: bool = True) -> np.ndarray:
     """A square float64 matrix (with ``finite``, holding no NaN or Inf); ``context`` is added to the message."""
     A = np.asarray(A, dtype=np.float64)

@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._checks import check_equirect_map, check_integer, check_vector
 from .equirect import pixel_directions, pixel_solid_angles
 from .sh import ipi_coefficients
 
@@ -58,23 +59,6 @@ SOURCE_FRACTION = 0.3
 SOURCE_SLOPE = -0.5
 
 
-def _check_map(image, nonnegative: bool = True, name: str = "image") -> np.ndarray:
-    """``image`` as a finite ``(H, 2 H)`` float64 array (``>= 0`` if asked); ``ValueError`` naming it otherwise.
-
-    Luminance is never negative; the spectrum is defined for any real map
-    (a single harmonic, say), so it does not ask.
-    """
-    img = np.asarray(image, dtype=np.float64)
-    if img.ndim != 2 or img.shape[1] != 2 * img.shape[0] or img.shape[0] < 1:
-        raise ValueError(f"{name} must be an (H, 2H) equirect luminance map, got shape {img.shape}")
-    bad = int((~np.isfinite(img)).sum())
-    if bad:
-        raise ValueError(f"{name} has {bad} non-finite pixel(s)")
-    if nonnegative and np.any(img < 0):
-        raise ValueError(f"{name} has {int((img < 0).sum())} negative pixel(s)")
-    return img
-
-
 def area_average(image, height: int) -> np.ndarray:
     """The map box-averaged to ``height`` rows, each block weighted by its pixels' solid angles.
 
@@ -83,11 +67,9 @@ def area_average(image, height: int) -> np.ndarray:
     A map with ``H <= height`` is returned unchanged (nothing is upsampled);
     otherwise ``H`` must be a multiple of ``height``.
     """
-    img = _check_map(image, nonnegative=False)
+    img = check_equirect_map(image)
     H, W = img.shape
-    height = int(height)
-    if height < 1:
-        raise ValueError(f"height must be a positive integer, got {height!r}")
+    height = check_integer(height, "height", low=1)
     if H <= height:
         return img
     if H % height:
@@ -105,10 +87,8 @@ def power_spectrum(image, lmax: int) -> np.ndarray:
     ``c_lm = sum_p Y_p Y_lm(d_p) Omega_p`` over the pixel centres ``d_p`` of the
     map as given (average it first with :func:`area_average` where wanted).
     """
-    img = _check_map(image, nonnegative=False)
-    lmax = int(lmax)
-    if lmax < 0:
-        raise ValueError(f"lmax must be >= 0, got {lmax}")
+    img = check_equirect_map(image)
+    lmax = check_integer(lmax, "lmax")
     H, W = img.shape
     c = ipi_coefficients(pixel_directions(H, W).reshape(-1, 3), img.reshape(-1), lmax,
                          weights=pixel_solid_angles(H, W).reshape(-1))
@@ -118,13 +98,12 @@ def power_spectrum(image, lmax: int) -> np.ndarray:
 
 
 def _degree_range(C, low: int, high: int, what: str) -> np.ndarray:
-    C = np.asarray(C, dtype=np.float64)
-    if C.ndim != 1:
-        raise ValueError(f"C must be a 1-D spectrum C_0 .. C_lmax, got shape {C.shape}")
+    """The spectrum ``C_0 .. C_lmax`` (finite, ``>= 0``) when ``1 <= low < high <= lmax``."""
+    C = check_vector(C, "C")
     if not 1 <= low < high < C.size:
         raise ValueError(f"{what}: need 1 <= {low} < {high} <= lmax = {C.size - 1}")
-    if not np.all(np.isfinite(C)) or np.any(C < 0):
-        raise ValueError("C must be finite and >= 0")
+    if np.any(C < 0):
+        raise ValueError("C must be >= 0")
     return C
 
 
@@ -151,7 +130,7 @@ def high_frequency_fraction(C, l_split: int = 16, l_max: int = 48) -> float:
 
 def peak_to_median(image) -> float:
     """``max Y / median Y`` over the pixels (``inf`` when the median is 0 and the peak is not)."""
-    img = _check_map(image)
+    img = check_equirect_map(image, nonnegative=True)
     peak, med = float(img.max()), float(np.median(img))
     if med > 0:
         return peak / med
@@ -166,7 +145,7 @@ def brightest_share(image, fraction: float = 1e-3) -> float:
     a map whose power is all in that solid angle; ``fraction`` for a constant
     map; NaN for an all-black one.
     """
-    img = _check_map(image)
+    img = check_equirect_map(image, nonnegative=True)
     if not 0 < fraction <= 1:
         raise ValueError(f"fraction must lie in (0, 1], got {fraction!r}")
     w = pixel_solid_angles(*img.shape).reshape(-1)
@@ -191,10 +170,10 @@ def log_luminance_histogram(image, edges) -> np.ndarray:
     Values outside the edges are clipped into the first or last bin, so the
     fractions add up to the share of the sphere with ``Y > 0``.
     """
-    img = _check_map(image)
-    edges = np.asarray(edges, dtype=np.float64)
-    if edges.ndim != 1 or edges.size < 2 or np.any(np.diff(edges) <= 0):
-        raise ValueError("edges must be a strictly increasing 1-D array of >= 2 values")
+    img = check_equirect_map(image, nonnegative=True)
+    edges = check_vector(edges, "edges", min_length=2)
+    if np.any(np.diff(edges) <= 0):
+        raise ValueError("edges must be strictly increasing")
     w = pixel_solid_angles(*img.shape)
     lit = img > 0
     x = np.clip(np.log10(img[lit]), edges[0], edges[-1])
@@ -216,7 +195,7 @@ def map_statistics(image, *, spectrum_height: int = 128, lmax: int = 48, slope_r
     use the map as given. ``histogram_edges`` default: ``log10 Y`` from -4 to
     8 in steps of 0.5.
     """
-    img = _check_map(image)
+    img = check_equirect_map(image, nonnegative=True)
     edges = np.arange(-4.0, 8.01, 0.5) if histogram_edges is None else np.asarray(histogram_edges, float)
     C = power_spectrum(area_average(img, spectrum_height), lmax)
     lo, hi = (int(x) for x in slope_range)

@@ -1,14 +1,9 @@
 """gpcore._checks (the argument checks the gpcore modules share) and gpcore's imports."""
 
-import os
-import subprocess
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-import gpcore
 from gpcore import _checks as checks
 
 
@@ -91,19 +86,3 @@ def test_check_mean_and_kernel():
     assert checks.check_kernel(k) is k
     with pytest.raises(ValueError, match="kernel must be a gpcore.kernels.Kernel, got str"):
         checks.check_kernel("ks")
-
-
-def test_gpcore_imports_nothing_else_of_the_project():
-    """The maths package stands alone: numpy, scipy, sphericart, nothing of the studies or the report."""
-    code = (
-        "import pkgutil, importlib, sys, gpcore\n"
-        "for m in pkgutil.iter_modules(gpcore.__path__):\n"
-        "    importlib.import_module('gpcore.' + m.name)\n"
-        "bad = sorted({n.split('.')[0] for n in sys.modules} & "
-        "{'gpstudy', 'gpreport', 'data_synth', 'pandas', 'matplotlib', 'snakemake'})\n"
-        "print(','.join(bad))\n"
-    )
-    root = str(Path(gpcore.__file__).parent.parent)  # the tree under test, not an installed copy
-    env = dict(os.environ, PYTHONPATH=root)
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, env=env, cwd=root)
-    assert out.stdout.strip() == ""

@@ -5,7 +5,7 @@ import pytest
 from sklearn.gaussian_process import GaussianProcessRegressor
 from sklearn.gaussian_process.kernels import RBF, ConstantKernel, WhiteKernel
 
-from gpcore import kernels, regression, sphere
+from gpcore import kernels, sphere
 from gpcore.linalg import FactorizationInfo
 from gpcore.regression import GaussianProcess, covariance_matrix, factorize
 

@@ -117,7 +117,7 @@ def test_source_dominated_rule():
 
 
 @pytest.mark.parametrize("bad, match", [
-    (np.ones((4, 4)), "equirect"),
+    (np.ones((4, 4)), "equirect map"),
     (np.full((4, 8), np.nan), "non-finite"),
     (-np.ones((4, 8)), "negative"),
 ])
