@@ -116,8 +116,8 @@ def grid_around(records, bounds, num: int, margin: float = 2.0):
         width = min(hi - lo, x.max() - x.min() + 2 * margin)
         a = min(max(lo, x.min() - margin), hi - width)  # clipped at one bound: widen towards the other
         t = np.linspace(a, a + width, int(num))
-        # the optima themselves are grid lines: a narrow ridge through one (kp0 on arch at N = 4000:
-        # +3.5 nats within +-2 % of ls) would fall between log-spaced lines and vanish from the contours
+        # the optima themselves are grid lines: a likelihood ridge narrower than the grid step
+        # (compact kernels at large N) would fall between log-spaced lines and vanish from the contours
         t = np.unique(np.concatenate([t, np.clip(x, a, a + width)]))
         axes.append(np.exp(t))
     return axes[0], axes[1]
