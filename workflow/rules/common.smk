@@ -124,6 +124,11 @@ def sample_file(scene, n, r):
 SCENE_MAPS = {s: scene_map(s) for s in SCENES}  # scene -> map file
 
 
+def scene_statistics_file(scene):
+    """The luminance statistics of ``scene`` (scene_statistics rule); the file names its scene."""
+    return f"results/scenes/statistics/{scene}.json"
+
+
 def scene_spec(wildcards):
     """The job's scene's config entry with its texture seed resolved (canonical key order)."""
     spec = dict(config["scenes"][wildcards.scene])

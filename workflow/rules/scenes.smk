@@ -52,14 +52,6 @@ rule contact_sheet:
         "../scripts/contact_sheet.py"
 
 
-STATISTICS = config["scene_statistics"]
-
-
-def scene_statistics_file(scene):
-    """The luminance statistics of ``scene`` (scene_statistics rule); the file names its scene."""
-    return f"results/scenes/statistics/{scene}.json"
-
-
 # One job per scene (only a changed scene reruns), then one report of all of them.
 rule scene_statistics:
     input:
@@ -67,7 +59,7 @@ rule scene_statistics:
     output:
         scene_statistics_file("{scene}"),
     params:
-        statistics=STATISTICS,
+        statistics=config["scene_statistics"],
     log:
         "logs/scene_statistics/{scene}.log",
     benchmark:
@@ -89,7 +81,7 @@ rule scene_statistics_report:
         md="reports/scene_statistics.md",
         png=report("reports/scene_statistics.png", caption="../report/scene_statistics.rst", category="Scenes"),
     params:
-        statistics=STATISTICS,
+        statistics=config["scene_statistics"],
     log:
         "logs/scene_statistics_report/scene_statistics_report.log",
     benchmark:
