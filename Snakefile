@@ -4,8 +4,9 @@
 #   snakemake --cores all                               paper scale (config.yaml)
 #   snakemake --configfile config.smoke.yaml --cores 2  toy scale (CI)
 #   snakemake reports/table2.md                         one target and what it needs
-
-configfile: "config.yaml"
+#
+# No `configfile:` directive: a --configfile given on the command line replaces config.yaml
+# instead of being merged into it (common.smk loads config.yaml only when none is given).
 
 
 # Every stage, explicitly and in dependency order: common.smk first (config checks, file names,

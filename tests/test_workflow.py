@@ -6,6 +6,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 
@@ -155,3 +156,57 @@ def test_lint_reports_only_the_conda_note(tmp_path):
     assert items, text[-3000:]  # the conda note is expected for every rule
     others = [i for i in items if not i.startswith("* Specify a conda environment or container")]
     assert not others, text[-4000:]
+
+
+# ---- a config given on the command line replaces config.yaml (no silent deep merge)
+
+
+def _dry_run_scenes(args, cwd):
+    """Scenes of every job of a forced dry run, and Snakemake's output.
+
+    ``cwd`` gets a copy of config.yaml, as a clone has: a ``configfile: "config.yaml"``
+    directive (relative to the working directory) would then be merged with the
+    ``--configfile`` -- the behaviour these tests rule out.
+    """
+    (cwd / "config.yaml").write_text((ROOT / "config.yaml").read_text())
+    res = _run(args + ["--cores", "1", "--dry-run", "--forceall", "--directory", str(cwd)], cwd)
+    text = res.stdout + res.stderr
+    assert res.returncode == 0, text[-3000:]
+    scenes = {w.split("scene=")[1].split(",")[0].strip() for w in text.splitlines() if "scene=" in w}
+    return scenes, text
+
+
+def _job_lines(text):
+    return sorted(line.strip() for line in text.splitlines() if line.strip().startswith(("rule ", "wildcards:")))
+
+
+def test_a_user_config_of_path_scenes_runs_exactly_those_scenes(tmp_path):
+    from data_synth.exr import write_exr
+
+    rng = np.random.default_rng(0)
+    scenes = {}
+    for name in ("probe_a", "probe_b"):
+        write_exr(tmp_path / f"{name}.exr", rng.uniform(0.1, 5.0, size=(32, 64, 3)).astype(np.float32))
+        scenes[name] = {"path": str(tmp_path / f"{name}.exr")}
+    path = tmp_path / "myprobes.yaml"
+    path.write_text(yaml.safe_dump({"scenes": scenes}))  # scenes only: every other key from the schema
+    got, text = _dry_run_scenes(["--configfile", str(path)], tmp_path)
+    assert got == {"probe_a", "probe_b"}
+    assert "2 scene(s): probe_a, probe_b" in text and "myprobes.yaml" in text
+
+
+def test_the_smoke_config_runs_exactly_its_scenes(tmp_path):
+    cfg = yaml.safe_load((ROOT / "config.smoke.yaml").read_text())
+    got, _ = _dry_run_scenes(["--configfile", str(ROOT / "config.smoke.yaml")], tmp_path)
+    assert got == set(cfg["scenes"]) and len(got) == 3
+
+
+def test_without_a_configfile_the_paper_config_runs_unchanged(tmp_path):
+    paper = set(yaml.safe_load((ROOT / "config.yaml").read_text())["scenes"])
+    default, text_default = _dry_run_scenes([], tmp_path)
+    given, text_given = _dry_run_scenes(["--configfile", str(ROOT / "config.yaml")], tmp_path)
+    assert default == given == paper
+    assert _job_lines(text_default) == _job_lines(text_given)
+    # --config KEY=VALUE still overrides one key of config.yaml (the scenes stay)
+    seeded, _ = _dry_run_scenes(["--config", "seed=5"], tmp_path)
+    assert seeded == paper

@@ -3,10 +3,35 @@
 import hashlib
 import os
 
-from snakemake.utils import min_version, validate
+import yaml
+
+from snakemake.logging import logger
+from snakemake.utils import min_version, update_config, validate
 
 min_version("9.0")
 
+#: the paper-scale configuration, used when no --configfile is given
+DEFAULT_CONFIGFILE = "config.yaml"
+
+
+def config_files():
+    """The config files of this run: those given with --configfile (in order), else config.yaml.
+
+    A config file given on the command line *replaces* the default one: the
+    Snakefile has no ``configfile:`` directive, because Snakemake deep-merges
+    a ``--configfile`` into it, so a user's scene list would be added to the
+    eight default scenes. Keys a file leaves out take the schema's defaults.
+    """
+    given = [os.path.relpath(p) for p in workflow.config_settings.configfiles]
+    return given or [os.path.relpath(os.path.join(workflow.basedir, DEFAULT_CONFIGFILE))]
+
+
+if not workflow.config_settings.configfiles:
+    # no --configfile: config.yaml, with any --config KEY=VALUE on top
+    _default = yaml.safe_load(open(config_files()[0]))
+    update_config(_default, config)
+    config.clear()
+    config.update(_default)
 
 validate(config, schema="../schemas/config.schema.yaml", set_default=True)
 
@@ -91,6 +116,7 @@ for _key in list(config):
     config[_key] = canonical(config[_key])
 
 SCENES = list(config["scenes"])
+logger.info(f"config: {', '.join(config_files())}; {len(SCENES)} scene(s): {', '.join(SCENES)}")
 NS = list(config["sampling"]["n"])
 ROTATIONS = list(range(config["sampling"]["rotations"]))
 

@@ -32,6 +32,8 @@ rule provenance:
         "reports/provenance.json",
     params:
         config=config,
+        config_files=config_files(),
+        scenes=SCENES,
     log:
         "logs/provenance/provenance.log",
     benchmark:
