@@ -36,6 +36,7 @@ from __future__ import annotations
 import numpy as np
 
 from ._checks import check_equirect_map, check_integer, check_vector
+from .band_limit import resample
 from .equirect import pixel_directions, pixel_solid_angles
 from .sh import ipi_coefficients
 
@@ -63,22 +64,17 @@ def area_average(image, height: int) -> np.ndarray:
     """The map box-averaged to ``height`` rows, each block weighted by its pixels' solid angles.
 
     Each output pixel is ``sum Y_p Omega_p / sum Omega_p`` over the ``k x k``
-    input pixels it covers (``k = H / height``), so the total power is kept.
-    A map with ``H <= height`` is returned unchanged (nothing is upsampled);
-    otherwise ``H`` must be a multiple of ``height``.
+    input pixels it covers (``k = H / height``), so the total power is kept
+    (:func:`gpcore.band_limit.resample`). A map with ``H <= height`` is returned
+    unchanged (nothing is upsampled); otherwise ``H`` must be a multiple of ``height``.
     """
     img = check_equirect_map(image)
-    H, W = img.shape
     height = check_integer(height, "height", low=1)
-    if H <= height:
+    if img.shape[0] <= height:
         return img
-    if H % height:
-        raise ValueError(f"map height {H} is not a multiple of the averaging height {height}")
-    k = H // height
-    w = pixel_solid_angles(H, W)
-    num = (img * w).reshape(height, k, 2 * height, k).sum(axis=(1, 3))
-    den = w.reshape(height, k, 2 * height, k).sum(axis=(1, 3))
-    return num / den
+    if img.shape[0] % height:
+        raise ValueError(f"map height {img.shape[0]} is not a multiple of the averaging height {height}")
+    return resample(img, height)
 
 
 def power_spectrum(image, lmax: int) -> np.ndarray:

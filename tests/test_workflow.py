@@ -132,6 +132,31 @@ def test_user_exr_flows_like_a_procedural_scene(tmp_path):
     assert data["values"].shape == (100,) and np.isfinite(data["values"]).all()
 
 
+def test_a_scene_prefilter_and_resample_apply_before_sampling(tmp_path):
+    """The scene job band-limits the map, so the samples see the filtered map (the spec is a rule parameter)."""
+    from data_synth import exr
+    from gpcore.band_limit import prefilter, resample
+
+    rgb = np.full((32, 64, 3), 0.5, dtype=np.float32)
+    rgb[16, 10] = 500.0  # one bright pixel
+    exr.write_exr(tmp_path / "lamp.exr", rgb)
+    spec = {"path": str(tmp_path / "lamp.exr"), "resample": {"height": 16}, "prefilter": {"kind": "gaussian", "degrees": 8.0}}
+    path = tmp_path / "c.yaml"
+    path.write_text(yaml.safe_dump({"scenes": {"lamp": spec}, "sampling": {"n": [100], "rotations": 1}}))
+    res = _run(["--configfile", str(path), "--cores", "1", "--directory", str(tmp_path),
+                "results/samples/lamp/N100_r0.npz"], tmp_path)
+    assert res.returncode == 0, res.stderr[-3000:]
+    written = exr.read_rgb(tmp_path / "resources/scenes/lamp.exr")
+    expected = prefilter(resample(rgb, 16), "gaussian", 8.0).astype(np.float32)
+    np.testing.assert_array_equal(written, expected)
+    assert written.shape == (16, 32, 3) and written.max() < 0.2 * rgb.max()
+    spec["prefilter"]["degrees"] = 4.0  # another band limit reruns the scene and what reads it
+    path.write_text(yaml.safe_dump({"scenes": {"lamp": spec}, "sampling": {"n": [100], "rotations": 1}}))
+    dry = _run(["--configfile", str(path), "--cores", "1", "--dry-run", "--directory", str(tmp_path),
+                "results/samples/lamp/N100_r0.npz"], tmp_path)
+    assert dry.returncode == 0 and "rule scene:" in dry.stdout + dry.stderr
+
+
 def test_bad_user_exr_fails_naming_file_without_output(tmp_path):
     (tmp_path / "broken.exr").write_bytes(b"\x76\x2f\x31\x01garbage")
     cfg = yaml.safe_load((ROOT / "config.smoke.yaml").read_text())

@@ -54,6 +54,28 @@ properties:
         path:
           type: string
           description: Path to a user's equirectangular .exr (RGB, RGBA or Y; half or float).
+        resample:
+          type: object
+          additionalProperties: false
+          required: [height]
+          description: >
+            Resample the map to `height` rows (2 x height columns) in the scene job, before
+            anything else reads it: an integer downscale averages pixel blocks by solid angle,
+            any other size is a bilinear lookup (gpcore.band_limit.resample).
+          properties:
+            height: {type: integer, minimum: 2, description: "Rows of the resampled map."}
+        prefilter:
+          type: object
+          additionalProperties: false
+          required: [kind, degrees]
+          description: >
+            Band-limit the map on the sphere in the scene job (after `resample`), before it is
+            written to resources/scenes/{scene}.exr: samples, SH references, RMSE grids and scene
+            statistics all see the filtered map. `gaussian` takes `degrees` as the standard
+            deviation, `box` as the full width of a disc (gpcore.band_limit.prefilter).
+          properties:
+            kind: {type: string, enum: [gaussian, box]}
+            degrees: {type: number, minimum: 0, description: "Angular width in degrees (0: no filter)."}
       oneOf:
         - required: [kind]
           not: {required: [path]}
