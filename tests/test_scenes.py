@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from data_synth import noise, render, scenes
-from gpcore import equirect, sphere
+from gpcore import equirect, scene_statistics, sphere
 
 HIGH_DR = ("sun_sky", "studio", "warehouse_lamps", "night_city")
 SMOKE, FULL = 32, 512  # heights: 64x32 (smoke scale) and 1024x512
@@ -301,3 +301,33 @@ def test_fractal_uniform_maps_to_fractions():
         assert np.mean(u < q) == pytest.approx(q, abs=0.03)
     with pytest.raises(ValueError, match="octaves"):
         noise.FractalNoise(0, 1.0, 0)
+
+
+@pytest.mark.parametrize("exponent", [1.0, 2.0, 3.0])
+def test_power_law_noise_has_its_spectral_exponent(exponent):
+    """On the sphere of directions, fBm of gain lambda^((2 - alpha) / 2) has C_l ~ l^-alpha (over l = 4..48)."""
+    field = noise.FractalNoise.power_law(3, exponent, frequency=1.0, octaves=8)
+    y = field.standard(equirect.pixel_directions(256, 512)).reshape(256, 512)
+    C = scene_statistics.power_spectrum(scene_statistics.area_average(y, 128), 48)
+    assert scene_statistics.spectrum_slope(C) == pytest.approx(-exponent, abs=0.2)
+    with pytest.raises(ValueError, match="exponent"):
+        noise.FractalNoise.power_law(3, 7.0, 1.0, 4)
+
+
+def test_standard_noise_has_zero_mean_and_unit_variance():
+    p = np.random.default_rng(4).uniform(-300, 300, (200000, 3))
+    for gain in (0.5, 1.0):
+        v = noise.FractalNoise(5, frequency=0.7, octaves=6, gain=gain).standard(p)
+        assert abs(v.mean()) < 0.02 and v.std() == pytest.approx(1.0, abs=0.03)
+
+
+def test_texture_is_lognormal_with_mean_one():
+    p = np.random.default_rng(6).uniform(-300, 300, (200000, 3))
+    tex = noise.Texture(8, 2.0, 0.5, 6, sigma=0.4, amplitude=1.5)
+    f = tex(p)
+    assert tex.s == pytest.approx(0.6) and (f > 0).all()
+    assert f.mean() == pytest.approx(1.0, abs=0.03) and np.log(f).std() == pytest.approx(0.6, abs=0.03)
+    flat = noise.Texture(8, 2.0, 0.5, 6, sigma=0.4, amplitude=0.0)
+    np.testing.assert_array_equal(flat(p[:10]), np.ones(10))
+    with pytest.raises(ValueError, match="sigma and amplitude"):
+        noise.Texture(8, 2.0, 0.5, 6, sigma=-0.1)
