@@ -4,38 +4,55 @@ Maps are ``(height, width, 3)`` equirectangular arrays of linear RGB radiance
 in the convention of :mod:`gpcore.sphere` (+z up, row 0 at the zenith,
 ``phi`` from +x toward +y). How a map is made:
 
+* a scene is a sum of *light layers*, one per light (the sky, the sun, the
+  lamps, ...): layer ``j`` is everything light ``j`` delivers to the viewer,
+  seen directly or reflected once by the scene, at a unit emission. Layer 0,
+  the *reference* light, keeps gain 1 and so fixes the scene's unit; every
+  other light ``j`` gets the gain that makes it hold its *share* ``s_j`` of
+  the map's total luminous power ``sum_p Y_p Omega_p`` (:func:`mix_lights`),
+  so one number moves a scene from smooth (shares near 0) to dominated by its
+  sources (shares near 1);
 * extended content (sky, ground, walls, softboxes) is a *field* ``f(d)`` of
-  the direction, evaluated by :func:`render_field` on a grid at least
-  ``MIN_ROWS`` rows high and area-averaged down, so hard edges (horizon,
-  window frames, arch, softbox borders) are anti-aliased at small sizes;
+  the direction returning one RGB value per layer, evaluated by
+  :func:`render_field` on a grid at least ``MIN_ROWS`` rows high and
+  area-averaged down, so hard edges (horizon, window frames, arch, softbox
+  borders) are anti-aliased at small sizes;
 * small sources (sun, lamps, stars, spot) are discs added by
   :func:`splat_discs` with their exact pixel coverage, so a source's power
   ``sum_pixels L * Omega_pixel = L_disc * 2 pi (1 - cos r)`` does not depend
   on the resolution and sub-pixel sources neither vanish nor alias;
 * radiance of diffuse surfaces is ``rho / pi * E`` with ``E`` from the
-  sources of the scene (:func:`lights_irradiance`, :meth:`Room.sunlit`,
+  lights of the scene (:func:`lights_irradiance`, :meth:`Room.sunlit`,
   :func:`hemisphere_irradiance`), so source/surface ratios are physical;
+* surfaces, skies and clouds carry multiplicative textures with a power-law
+  spectrum (:class:`data_synth.noise.Texture`), so the maps have detail at
+  every scale, as real light probes do;
 * colours come from spectra: :func:`spectral_rgb` (black body, optionally
   tilted by ``lambda^-p`` as for Rayleigh-scattered skylight).
 
 Building blocks shared by several kinds: the CIE clear and overcast skies
-(:func:`clear_sky`, :func:`overcast_sky`), the :class:`Sun` disc, a sky over
-textured ground and hills (:class:`Landscape`), and box-shaped interiors
-(:class:`Room`, :func:`tile_pattern`, :func:`interior`, :func:`room_with_view`).
+(:func:`clear_sky`, :func:`overcast_sky`), the :class:`Sun` disc and the
+:class:`Glow` of a sun behind cloud, a sky over textured ground and hills
+(:class:`Landscape`), and box-shaped interiors (:class:`Room`,
+:func:`tile_pattern`, :class:`Light`, :func:`interior`,
+:func:`room_with_view`).
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import numpy as np
 
 from gpcore.equirect import luminance, pixel_directions, pixel_solid_angles
 from gpcore.sphere import GOLDEN_RATIO, angles_from_directions, directions_from_angles, rotation_about_z
 
-from .noise import FractalNoise
+from .noise import FractalNoise, Texture
 
-__all__ = ["MIN_ROWS", "DEG", "XYZ_TO_RGB", "spectral_rgb", "lerp", "render_field", "splat_discs", "tangent_basis",
-           "direction", "cap_solid_angle", "cap_radius", "lights_irradiance", "hemisphere_irradiance", "Sun",
-           "clear_sky", "overcast_sky", "Landscape", "tile_pattern", "Room", "interior", "room_with_view"]
+__all__ = ["MIN_ROWS", "DEG", "XYZ_TO_RGB", "spectral_rgb", "lerp", "render_field", "splat_discs", "mix_lights",
+           "tangent_basis", "direction", "cap_solid_angle", "cap_radius", "lights_irradiance",
+           "hemisphere_irradiance", "Sun", "Glow", "clear_sky", "overcast_sky", "Landscape", "tile_pattern", "Room",
+           "Light", "interior", "room_with_view"]
 
 MIN_ROWS = 256  # extended content is rendered on at least this many rows, then area-averaged
 DEG = np.pi / 180.0
@@ -86,20 +103,24 @@ def lerp(a, b, t):
 
 
 def render_field(height: int, width: int, field) -> np.ndarray:
-    """Evaluate ``field((n, 3) directions) -> (n, 3)`` and area-average it to ``(height, width, 3)``.
+    """Evaluate ``field((n, 3) directions) -> (n, ...)`` and area-average it to ``(height, width, ...)``.
 
     The field is sampled at pixel centres of a grid ``s`` times finer,
     ``s = ceil(MIN_ROWS / height)``; the coarse pixel is the solid-angle
     weighted mean of its ``s x s`` sub-pixels (exact nesting of the grids).
+    Trailing axes of the field's value (light layers, RGB) are kept.
     """
     s = max(1, -(-MIN_ROWS // height))
     hs, ws = height * s, width * s
-    val = field(pixel_directions(hs, ws).reshape(-1, 3)).reshape(hs, ws, 3)
+    val = field(pixel_directions(hs, ws).reshape(-1, 3))
+    tail = val.shape[1:]
+    val = val.reshape(hs, ws, *tail)
     if s == 1:
         return val
-    wrow = pixel_solid_angles(hs, 1)[:, 0]
-    val = (val * wrow[:, None, None]).reshape(height, s, width, s, 3).sum(axis=(1, 3))
-    return val / (wrow.reshape(height, s).sum(axis=1) * s)[:, None, None]
+    wrow = pixel_solid_angles(hs, 1)[:, 0].reshape(hs, *([1] * (1 + len(tail))))
+    val = (val * wrow).reshape(height, s, width, s, *tail).sum(axis=(1, 3))
+    norm = wrow.reshape(height, s, *([1] * (1 + len(tail)))).sum(axis=1) * s
+    return val / norm
 
 
 def splat_discs(height, width, centres, radii, radiance, visible=None) -> np.ndarray:
@@ -150,6 +171,33 @@ def splat_discs(height, width, centres, radii, radiance, visible=None) -> np.nda
     return (out / area[:, None]).reshape(height, width, 3)
 
 
+def mix_lights(layers: np.ndarray, shares: dict) -> tuple[np.ndarray, np.ndarray]:
+    """Sum light layers ``(h, w, J, 3)`` with the gains that give each light its share of the power.
+
+    ``P_j = sum_p Y(layer_j)_p Omega_p`` is the luminous power of layer ``j``
+    at unit gain. Layer 0 (the reference) keeps gain 1; light ``j >= 1``
+    takes the ``j``-th entry ``s_j`` of ``shares`` (name -> fraction, in
+    layer order), so that ``g_j P_j = s_j T`` with the total
+    ``T = P_0 / (1 - sum_j s_j)``. Returns the ``(h, w, 3)`` map and the gains.
+    """
+    names, s = list(shares), np.array(list(shares.values()), dtype=np.float64)
+    if layers.shape[2] != len(s) + 1:
+        raise ValueError(f"{layers.shape[2]} light layers for {len(s)} shares and a reference")
+    if s.sum() >= 1.0:
+        raise ValueError(f"the shares {dict(shares)} add up to {s.sum():.4g}; they must stay below 1")
+    h, w = layers.shape[:2]
+    power = np.einsum("hwj,hw->j", luminance(layers), pixel_solid_angles(h, w))
+    if not power[0] > 0:
+        raise ValueError("the reference light delivers no power to this view")
+    total = power[0] / (1.0 - s.sum())
+    gains = np.ones(len(s) + 1)
+    for j, (name, share) in enumerate(zip(names, s), start=1):
+        if share > 0 and not power[j] > 0:
+            raise ValueError(f"{name}: this light delivers no power to the view, so it cannot hold a share")
+        gains[j] = share * total / power[j] if share > 0 else 0.0
+    return np.einsum("hwjc,j->hwc", layers, gains), gains
+
+
 def tangent_basis(n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Two unit vectors ``u, v`` with ``(u, v, n)`` orthonormal; ``u`` horizontal unless ``n`` is vertical."""
     n = np.atleast_2d(n)
@@ -186,18 +234,24 @@ def lights_irradiance(p, n, pos, axis, intensity, exponent=1.0, size2=0.0) -> np
     ``m = 0`` an isotropic bulb, ``s_k`` (about area / pi) regularises the
     near field of an extended source.
     """
-    e = np.zeros(p.shape[:-1] + (3,))
+    px, py, pz = np.asarray(p, dtype=np.float64).reshape(-1, 3).T.copy()
+    nx, ny, nz = np.asarray(n, dtype=np.float64).reshape(-1, 3).T.copy()
+    e = np.zeros((3, len(px)))
     pos = np.atleast_2d(pos)
     axis = np.broadcast_to(axis, pos.shape)
     intensity = np.broadcast_to(intensity, pos.shape)
     size2 = np.broadcast_to(size2, len(pos))
     for x, a, i, s2 in zip(pos, axis, intensity, size2):
-        dl = x - p
-        d2 = np.einsum("...i,...i->...", dl, dl)
-        l = dl / np.sqrt(d2)[..., None]
-        lam = np.maximum(0.0, -(l @ a)) ** exponent * np.maximum(0.0, np.einsum("...i,...i->...", n, l))
-        e += (lam / (d2 + s2))[..., None] * i
-    return e
+        dx, dy, dz = x[0] - px, x[1] - py, x[2] - pz
+        d2 = dx * dx + dy * dy + dz * dz
+        inv = 1.0 / np.sqrt(d2)
+        emit = np.maximum(0.0, -(a[0] * dx + a[1] * dy + a[2] * dz) * inv)
+        if exponent != 1.0:
+            emit **= exponent
+        lam = emit * np.maximum(0.0, (nx * dx + ny * dy + nz * dz) * inv) / (d2 + s2)
+        for c in range(3):
+            e[c] += lam * i[c]
+    return e.T.reshape(np.shape(p)[:-1] + (3,))
 
 
 def hemisphere_irradiance(radiance, rows: int = 48) -> np.ndarray:
@@ -210,22 +264,51 @@ def hemisphere_irradiance(radiance, rows: int = 48) -> np.ndarray:
 
 
 class Sun:
-    """Sun disc: direction from elevation/azimuth, radiance ``ratio * L_zenith``,
-    colour of a 5800 K black body reddened toward the horizon."""
+    """Sun disc of unit luminance: direction from elevation/azimuth, angular radius,
+    colour of a 5800 K black body reddened toward the horizon. Its layer's gain
+    (:func:`mix_lights`) sets the actual radiance."""
 
-    def __init__(self, p: dict, zenith_luminance: float):
-        self.direction = direction(p["sun_elevation_deg"], p["sun_azimuth_deg"])
-        self.radius = p["sun_radius_deg"] * DEG
-        kelvin = 5800.0 - 3000.0 * np.exp(-p["sun_elevation_deg"] / 8.0)
-        self.radiance = p["sun_to_sky"] * zenith_luminance * spectral_rgb(kelvin)
+    def __init__(self, elevation_deg: float, azimuth_deg: float, radius_deg: float):
+        self.direction = direction(elevation_deg, azimuth_deg)
+        self.radius = radius_deg * DEG
+        self.radiance = spectral_rgb(5800.0 - 3000.0 * np.exp(-elevation_deg / 8.0))
         self.omega = cap_solid_angle(self.radius)
 
     def irradiance(self, normal) -> np.ndarray:
         """``E = L_sun Omega_sun max(0, n.s)`` (RGB)."""
         return self.radiance * self.omega * np.maximum(0.0, np.asarray(normal) @ self.direction)[..., None]
 
+    def view(self, d) -> np.ndarray:
+        """Radiance of the disc in the sky field: none (the disc is splatted, :meth:`splat`)."""
+        return np.zeros((len(d), 3))
+
     def splat(self, height, width, visible=None):
         return splat_discs(height, width, self.direction, self.radius, self.radiance, visible)
+
+
+class Glow:
+    """The bright patch of a cloud deck around a hidden sun: ``L(g) = exp(-(g / r)^2)`` of unit peak luminance.
+
+    ``g`` is the angle to the glow's centre, ``r`` its angular radius; only
+    the sky above the horizon glows. It lights the ground like a large,
+    soft sun (irradiance by :func:`hemisphere_irradiance` of the profile).
+    """
+
+    def __init__(self, elevation_deg: float, azimuth_deg: float, radius_deg: float):
+        self.direction = direction(elevation_deg, azimuth_deg)
+        self.radius = radius_deg * DEG
+        self.colour = spectral_rgb(6000.0, 0.5)
+        self._e_up = hemisphere_irradiance(self.view, rows=192)
+
+    def view(self, d) -> np.ndarray:
+        g = np.arccos(np.clip(d @ self.direction, -1.0, 1.0))
+        return (np.exp(-((g / self.radius) ** 2)) * (d[:, 2] > 0))[:, None] * self.colour
+
+    def irradiance(self, normal) -> np.ndarray:
+        """Irradiance of a surface facing up (the only orientation a landscape needs)."""
+        if not np.allclose(normal, [0.0, 0.0, 1.0]):
+            raise ValueError("Glow.irradiance is computed for horizontal surfaces only")
+        return self._e_up
 
 
 # ----------------------------------------------------------------------------- skies and landscape
@@ -263,46 +346,63 @@ def overcast_sky(zenith_luminance):
 
 
 class Landscape:
-    """Sky over a textured ground plane (eye ``eye_height`` m above it) with distant hills.
+    """Sky over textured ground (eye ``eye_height`` m above it) with distant wooded hills; two light layers.
 
-    Ground radiance ``rho(x) E / pi``, ``E`` the sky (+ sun) irradiance on the
-    horizontal; ``rho`` mixes grass and soil by fractal noise on the ground
-    plane; with distance ``t`` it fades to the horizon sky as ``exp(-t / 3 km)``.
-    Hills: a silhouette ``h(phi) = hills_deg * max(0, 0.5 + 1.5 F(cos phi, sin phi, 0))``.
+    Layer 0 is the sky's light: the sky itself (times a cloud texture of
+    log-deviation ``cloud_sigma`` with the ``l^-8/3`` spectrum of cloud
+    fields: a clear sky's faint haze at the default 0.08), and ground and hills lit
+    by the sky irradiance ``E_sky``. Layer 1 is the light of ``beam`` (a
+    :class:`Sun` or a :class:`Glow` at unit luminance): its own radiance in the
+    sky, and the ground and hills it lights. Ground radiance ``rho(x) E / pi``,
+    ``rho`` grass and soil mixed by fractal noise on the ground plane times a
+    texture (``l^-2``, log-deviation 0.45); with distance ``t`` it fades to the
+    horizon sky as ``exp(-t / 3 km)``. Hills: a silhouette
+    ``h(phi) = hills_deg * max(0, 0.5 + 1.5 F(cos phi, sin phi, 0))`` with
+    detail down to 0.1 deg, forest-dark and textured, 60 % veiled by haze.
+    ``amplitude`` scales every texture (the scene's ``texture_amplitude``).
     """
 
-    def __init__(self, rng, sky, albedo, sun=None, hills_deg=0.0, eye_height=1.7):
-        self.sky, self.eye = sky, eye_height
-        e = hemisphere_irradiance(sky) + (0.0 if sun is None else sun.irradiance([0.0, 0.0, 1.0]))
+    def __init__(self, rng, sky, albedo, beam, hills_deg=0.0, amplitude=1.0, cloud_sigma=0.08, eye_height=1.7):
+        self.sky, self.beam, self.eye = sky, beam, eye_height
+        e = np.stack([hemisphere_irradiance(sky), beam.irradiance([0.0, 0.0, 1.0])])  # (layer, rgb)
         grass, soil = np.array([0.5, 1.1, 0.25]), np.array([1.3, 0.95, 0.7])
         self.grass, self.soil = (albedo * c / luminance(c) * e / np.pi for c in (grass, soil))
         self.hill = 0.5 * albedo * grass / luminance(grass) * e / np.pi
         self.hills_deg = hills_deg
-        self.tex = FractalNoise(rng, frequency=1.0, octaves=6)
-        self.ridge = FractalNoise(rng, frequency=1.5, octaves=5)
+        self.mix = FractalNoise(rng, frequency=0.3, octaves=6)
+        self.ridge = FractalNoise(rng, frequency=1.5, octaves=10, gain=0.6)
+        self.ground_tex = Texture(rng, 2.0, 0.5, 9, 0.45, amplitude)
+        self.hill_tex = Texture(rng, 2.0, 4.0, 8, 0.4, amplitude)
+        self.cloud_tex = Texture(rng, 8.0 / 3.0, 1.0, 8, cloud_sigma, amplitude)
 
     def horizon(self, d) -> np.ndarray:
         """Elevation (radians) of the hill silhouette in the azimuth of ``d``."""
         _, phi = angles_from_directions(d)
+        phi, back = np.unique(phi, return_inverse=True)  # a grid has few distinct azimuths
         ring = np.stack([np.cos(phi), np.sin(phi), np.zeros_like(phi)], axis=-1)
-        return self.hills_deg * DEG * np.maximum(0.0, 0.5 + 1.5 * self.ridge(ring))
+        return (self.hills_deg * DEG * np.maximum(0.0, 0.5 + 1.5 * self.ridge(ring)))[back.ravel()]
 
     def __call__(self, d):
-        out = np.empty_like(d)
+        """``(n, 2, 3)``: the radiance along ``d`` of the sky's light and of the beam's."""
+        out = np.zeros((len(d), 2, 3))
         elev = np.arcsin(np.clip(d[:, 2], -1.0, 1.0))
-        sky = elev > self.horizon(d)
-        out[sky] = self.sky(d[sky])
+        up = elev > self.horizon(d)
+        tex = self.cloud_tex(d[up])[:, None]
+        out[up, 0] = self.sky(d[up]) * tex
+        out[up, 1] = self.beam.view(d[up]) * tex
         flat = d * [1.0, 1.0, 0.0]
         flat /= np.maximum(np.linalg.norm(flat, axis=1, keepdims=True), 1e-12)
         haze = self.sky(flat)
-        hill = ~sky & (elev >= 0)
-        out[hill] = lerp(self.hill, haze[hill], 0.6)
+        hill = ~up & (elev >= 0)
+        out[hill] = self.hill * (0.4 * self.hill_tex(d[hill]))[:, None, None]
+        out[hill, 0] += 0.6 * haze[hill]
         g = elev < 0
         t = np.minimum(self.eye / np.maximum(-d[g, 2], 1e-9), 1e5)
-        q = self.tex.uniform(d[g] * t[:, None])
-        fade = np.exp(-t / 3000.0)
-        soil = np.clip((q - 0.8) / 0.1, 0.0, 1.0)  # bare patches on ~15% of the ground
-        out[g] = lerp(haze[g], lerp(self.grass, self.soil, soil) * (0.7 + 0.6 * q[:, None]), fade)
+        q = d[g] * t[:, None]
+        soil = np.clip((self.mix.uniform(q) - 0.8) / 0.1, 0.0, 1.0)[:, None, None]  # bare patches on ~15%
+        fade = np.exp(-t / 3000.0)[:, None, None]
+        out[g] = (self.grass * (1.0 - soil) + self.soil * soil) * (self.ground_tex(q)[:, None, None] * fade)
+        out[g, 0] += haze[g] * (1.0 - fade[:, 0])
         return out
 
 
@@ -345,19 +445,25 @@ class Room:
         """Hit point ``p``, face index and inward normal (room coordinates) of world rays ``d``."""
         d = d @ self.to_room.T
         with np.errstate(divide="ignore", invalid="ignore"):
-            t = np.where(d > 0, self.hi / d, np.where(d < 0, self.lo / d, np.inf))
+            t = np.where(d > 0, self.hi, self.lo) / d  # distance to each axis' wall ahead
+        t[~(t > 0)] = np.inf  # rays parallel to a wall pair
         axis = np.argmin(t, axis=-1)
-        tmin = np.take_along_axis(t, axis[:, None], -1)
-        sign = np.sign(np.take_along_axis(d, axis[:, None], -1))
+        rows = np.arange(len(d))
+        along = d[rows, axis]
         normal = np.zeros_like(d)
-        np.put_along_axis(normal, axis[:, None], -sign, -1)
-        return d * tmin, 2 * axis + (sign[:, 0] > 0), normal
+        normal[rows, axis] = -np.sign(along)
+        return d * t[rows, axis][:, None], 2 * axis + (along > 0), normal
 
     def uv(self, p, face):
         """Surface coordinates: (horizontal, z) on walls, (x, y) on floor and ceiling."""
         u = np.where(face < 2, p[:, 1], p[:, 0])
         v = np.where(face < 4, p[:, 2], p[:, 1])
         return u, v
+
+    def area(self) -> float:
+        """Total surface area of the box (m^2)."""
+        x, y, z = self.hi - self.lo
+        return 2.0 * (x * y + y * z + z * x)
 
     def outside(self, d):
         """True where the ray ``d`` leaves through the opening."""
@@ -373,37 +479,63 @@ class Room:
         return np.maximum(0.0, n @ s) * self.opening(q[:, 1], q[:, 2])
 
 
-def interior(room, d, albedo, sun, sources, ambient):
-    """Radiance ``rho / pi (E_sources + E_ambient + E_sun * sunlit)`` of the room surfaces seen along ``d``.
+@dataclass
+class Light:
+    """What one light layer shines on a room's surfaces: small emitters, a sun through the opening, ambient.
 
-    ``albedo(p, face) -> (n, 3)`` reflectance; ``sources`` a list of
-    :func:`lights_irradiance` argument tuples ``(pos, axis, intensity, m, s2)``.
+    ``sources`` is a list of :func:`lights_irradiance` argument tuples
+    ``(pos, axis, intensity, m, s2)``; ``sun`` a :class:`Sun` (or None);
+    ``ambient`` an RGB irradiance on every surface (inter-reflections).
+    """
+
+    sources: list
+    sun: Sun | None = None
+    ambient: object = 0.0
+
+
+def interior(room, d, albedo, lights) -> np.ndarray:
+    """Radiance ``rho / pi (E_sources + E_ambient + E_sun * sunlit)`` per light, ``(n, len(lights), 3)``.
+
+    ``albedo(p, face) -> (n, 3)`` reflectance of the surfaces seen along ``d``;
+    ``lights`` a list of :class:`Light`, one per layer.
     """
     p, face, n = room.hit(d)
-    e = np.broadcast_to(ambient, p.shape).copy()
-    for src in sources:
-        e += lights_irradiance(p, n, *src)
-    if sun is not None:
-        e += room.sunlit(p, n, sun.direction)[:, None] * sun.radiance * sun.omega
-    return albedo(p, face) * e / np.pi
+    rho = albedo(p, face) / np.pi
+    out = np.empty((len(d), len(lights), 3))
+    for j, light in enumerate(lights):
+        e = np.broadcast_to(np.asarray(light.ambient, dtype=np.float64), p.shape).copy()
+        for src in light.sources:
+            e += lights_irradiance(p, n, *src)
+        if light.sun is not None:
+            e += room.sunlit(p, n, light.sun.direction)[:, None] * light.sun.radiance * light.sun.omega
+        out[:, j] = rho * e
+    return out
 
 
 def room_with_view(h, w, room, land, sun, albedo, openings, ambient):
-    """Render a room whose ``+x``-wall opening shows ``land`` and lets the sun in (arch, window_room).
+    """Light layers ``(h, w, 2, 3)`` of a room whose ``+x``-wall opening shows ``land`` (arch, window_room).
 
-    Each opening ``(u, v, area)`` (centre on the wall, m^2) lights the room as
-    a Lambertian panel of the outside's mean radiance ``E_sky / pi``; add an
-    ``ambient`` fraction of that for inter-reflections, the sunlit patches, and
-    the sun disc where it is seen through the opening.
+    Layer 0, the sky: each opening ``(u, v, area)`` (centre on the wall, m^2)
+    lights the room as a Lambertian panel of the outside's mean radiance
+    ``E_sky / pi``, plus an ``ambient`` fraction of that for inter-reflections.
+    Layer 1, the sun: the sunlit patches, their first bounce spread over the
+    room (``rho_bounce`` 0.3 of the beam ``E_sun A cos`` entering through the
+    openings, over the room's area) and the disc where it is seen through the
+    opening.
     """
     mean_out = hemisphere_irradiance(land.sky) / np.pi
-    sources = [([room.hi[0], u, v], [-1.0, 0.0, 0.0], mean_out * a, 1.0, a / np.pi) for u, v, a in openings]
+    sky = Light([([room.hi[0], u, v], [-1.0, 0.0, 0.0], mean_out * a, 1.0, a / np.pi) for u, v, a in openings],
+                None, ambient * mean_out)
+    beam = sun.irradiance(room.to_room.T @ np.array([1.0, 0.0, 0.0])) * sum(a for _, _, a in openings)
+    sunlight = Light([], sun, 0.3 * beam / room.area())
 
     def field(d):
-        out = np.empty_like(d)
+        out = np.empty((len(d), 2, 3))
         o = room.outside(d)
         out[o] = land(d[o])
-        out[~o] = interior(room, d[~o], albedo, sun, sources, ambient * mean_out)
+        out[~o] = interior(room, d[~o], albedo, [sky, sunlight])
         return out
 
-    return render_field(h, w, field) + sun.splat(h, w, room.outside)
+    layers = render_field(h, w, field)
+    layers[:, :, 1] += sun.splat(h, w, room.outside)
+    return layers
