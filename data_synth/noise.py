@@ -65,7 +65,8 @@ class ValueNoise:
         perm = rng.permutation(PERIOD).astype(np.int32)
         self._perm = np.concatenate([perm, perm])  # lets perm[perm[x] + y] skip a modulo
         self._values = rng.uniform(-1.0, 1.0, PERIOD).astype(np.float32)
-        self.mean, self.variance = float(np.mean(self._values, dtype=np.float64)), float(np.var(self._values, dtype=np.float64))
+        values = self._values.astype(np.float64)
+        self.mean, self.variance = float(values.mean()), float(values.var())
 
     def __call__(self, points) -> np.ndarray:
         """Noise at ``points`` of shape ``(..., 3)``; returns float64 of shape ``(...)``."""
