@@ -93,7 +93,8 @@ def statistics_figure(records: dict, probes: pd.DataFrame, slope_range):
     for name, rec in records.items():
         e = np.asarray(rec["histogram_edges"], float)
         bx.step(e[:-1], rec["histogram"], where="post", label=name)
-    bx.set(xlabel="log10 luminance", ylabel="fraction of the sphere", title="Log-luminance histograms")
+    bx.set(xlabel="log10 luminance", ylabel="fraction of the sphere", yscale="log", ylim=(1e-7, 1.5),
+           title="Log-luminance histograms (the sources are the right-hand tails)")
     bx.legend(fontsize=7)
     fig.tight_layout()
     return fig
