@@ -1,13 +1,14 @@
-# Two entry points (README): `make reproduce` and `make test`.
+# Two entry points (README): `make reproduce` and `make test`; `make cluster-test` needs root.
 # Both create/update the local virtual environment .venv when pyproject.toml changed.
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
+CLUSTER_STAMP := $(VENV)/.installed-cluster
 CORES  ?= all
 CONFIG ?= config.yaml
 
-.PHONY: reproduce test smoke bench report clean
+.PHONY: reproduce test cluster-test smoke bench report clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -23,6 +24,15 @@ smoke: $(STAMP)
 
 test: $(STAMP)
 	$(BIN)/python -m pytest
+
+$(CLUSTER_STAMP): $(STAMP)
+	$(BIN)/python -m pip install --quiet -e ".[test,cluster]"
+	touch $(CLUSTER_STAMP)
+
+# tests/test_cluster.py on a one-node SLURM that tools/slurm_local.sh installs (Debian packages),
+# starts, and stops again whether the tests passed or not
+cluster-test: $(CLUSTER_STAMP)
+	bash tools/slurm_local.sh run $(BIN)/python -m pytest -m cluster
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_gpcore.py

@@ -1,0 +1,195 @@
+"""The workflow on a real SLURM cluster, through ``--profile profiles/slurm``.
+
+Run by ``make cluster-test`` (and so by .ci/run): it installs the optional extra
+``.[cluster]`` (snakemake-executor-plugin-slurm) and runs ``pytest -m cluster`` inside
+``tools/slurm_local.sh run``, which starts a one-node cluster on this machine and stops it
+afterwards. Deselected otherwise (pyproject's ``-m "not cluster"``); with no idle SLURM node
+these tests fail rather than skip.
+
+Each job costs seconds of submission and status polling, so the targets are a small set that
+still crosses every kind of rule boundary: two scenes -> their sample sets (one job per scene)
+-> one learn job (one kernel, one N, over all scenes) -> Table 2, plus the SH reference job
+(two threads, all scenes). The same targets run once through SLURM and once locally.
+"""
+import json
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+
+ROOT = Path(__file__).resolve().parent.parent
+pytestmark = pytest.mark.cluster
+
+TARGETS = ["reports/table2.md", "results/sh/reference/arch.npz"]
+EXPECTED_JOBS = {"scene": 2, "sample": 2, "learn": 1, "table2": 1, "sh_reference": 1}
+# The local cluster has no accounting database: job status from squeue (MinJobAge keeps finished
+# jobs visible), no account to guess. Status checks start after 2 s instead of 40; --retries 0 so
+# that a failing job fails the test; SLURM's job logs are kept for the checks below.
+LOCAL_CLUSTER_ARGS = [
+    "--slurm-status-command", "squeue",
+    "--slurm-no-account",
+    "--slurm-init-seconds-before-status-checks", "2",
+    "--seconds-between-status-checks", "2",
+    "--slurm-keep-successful-logs",
+    "--retries", "0",
+]
+
+
+def _snakemake(args, workdir, timeout=900):
+    res = subprocess.run(
+        [sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "Snakefile"), "--directory", str(workdir),
+         "--configfile", str(workdir / "cluster.yaml"), *args, *TARGETS],
+        cwd=ROOT, capture_output=True, text=True, timeout=timeout,
+    )
+    text = res.stdout + res.stderr
+    assert res.returncode == 0, text[-6000:]
+    return text
+
+
+def _cluster_config():
+    """The smoke config cut to two scenes, one N and one learning kernel."""
+    cfg = yaml.safe_load((ROOT / "config.smoke.yaml").read_text())
+    cfg["scenes"] = {name: cfg["scenes"][name] for name in ("arch", "sun_sky")}
+    cfg["sampling"]["n"] = [200]
+    cfg["learning"]["kernels"] = ["kgd"]
+    return cfg
+
+
+def _require_slurm():
+    try:
+        import snakemake_executor_plugin_slurm  # noqa: F401
+    except ImportError:
+        pytest.fail("snakemake-executor-plugin-slurm is not installed: pip install .[cluster]")
+    if shutil.which("sinfo") is None:
+        pytest.fail("no SLURM client (sinfo); run under tools/slurm_local.sh run")
+    states = subprocess.run(["sinfo", "-h", "-N", "-o", "%T"], capture_output=True, text=True).stdout.split()
+    if "idle" not in states and "mixed" not in states:
+        pytest.fail(f"no idle SLURM node (sinfo: {states}); run under tools/slurm_local.sh run")
+
+
+def _run_dir(tmp_path_factory, name):
+    work = tmp_path_factory.mktemp(name)
+    (work / "cluster.yaml").write_text(yaml.safe_dump(_cluster_config(), sort_keys=False))
+    return work
+
+
+@pytest.fixture(scope="module")
+def slurm_run(tmp_path_factory):
+    """(working directory, Snakemake's output) of the SLURM run."""
+    _require_slurm()
+    work = _run_dir(tmp_path_factory, "slurm")
+    return work, _snakemake(["--profile", str(ROOT / "profiles/slurm"), *LOCAL_CLUSTER_ARGS], work)
+
+
+@pytest.fixture(scope="module")
+def local_run(tmp_path_factory):
+    work = _run_dir(tmp_path_factory, "local")
+    _snakemake(["--cores", "2"], work)
+    return work
+
+
+# ---- what Snakemake printed about each job
+
+
+def _jobs(text):
+    """Snakemake's job id -> {"rule", "threads", "mem_mb", "runtime", "slurm_id"} from its output."""
+    jobs, current = {}, None
+    for line in text.splitlines():
+        if m := re.match(r"(?:local)?rule (\w+):$", line):
+            current = {"rule": m[1], "threads": 1}
+        elif current is not None and (m := re.match(r"\s+jobid: (\d+)$", line)):
+            jobs[int(m[1])] = current
+        elif current is not None and (m := re.match(r"\s+threads: (\d+)$", line)):
+            current["threads"] = int(m[1])
+        elif current is not None and (m := re.match(r"\s+resources: (.*)$", line)):
+            res = dict(kv.split("=", 1) for kv in m[1].split(", "))
+            current["mem_mb"], current["runtime"] = int(res["mem_mb"]), int(res["runtime"])
+        elif m := re.match(r"Job (\d+) has been submitted with SLURM jobid (\d+)", line):
+            jobs[int(m[1])]["slurm_id"] = m[2]
+    return jobs
+
+
+def _scontrol(slurm_id):
+    """``scontrol show job`` of one job as a dict (finished jobs stay for MinJobAge seconds)."""
+    out = subprocess.run(["scontrol", "-o", "show", "job", slurm_id], capture_output=True, text=True, check=True)
+    return dict(field.split("=", 1) for field in out.stdout.split() if "=" in field)
+
+
+def _minutes(limit):
+    """SLURM's ``[D-]HH:MM:SS`` time limit in minutes."""
+    days, _, hms = limit.rpartition("-")
+    h, m, s = (int(v) for v in hms.split(":"))
+    return (int(days or 0) * 24 + h) * 60 + m + s / 60
+
+
+def test_every_job_ran_as_a_slurm_job(slurm_run):
+    work, text = slurm_run
+    jobs = _jobs(text)
+    counts = {rule: sum(j["rule"] == rule for j in jobs.values()) for rule in EXPECTED_JOBS}
+    assert counts == EXPECTED_JOBS and len(jobs) == sum(EXPECTED_JOBS.values()), jobs
+    for job in jobs.values():
+        assert "slurm_id" in job, f"{job['rule']} was not submitted to SLURM"
+        info = _scontrol(job["slurm_id"])
+        assert info["JobState"] == "COMPLETED" and info["ExitCode"] == "0:0", info
+        assert info["WorkDir"] == str(work) and info["Comment"].startswith(f"rule_{job['rule']}"), info
+        # SLURM's own log of the job: the job's Snakemake ran the rule inside the allocation
+        log = Path(info["StdOut"]).read_text()
+        assert f"rule {job['rule']}:" in log and "1 of 1 steps (100%) done" in log, log[-2000:]
+
+
+def test_slurm_allocated_each_jobs_declared_resources(slurm_run):
+    _, text = slurm_run
+    for job in _jobs(text).values():
+        info = _scontrol(job["slurm_id"])
+        assert info["MinMemoryNode"] == f"{job['mem_mb']}M", (job, info["MinMemoryNode"])
+        assert _minutes(info["TimeLimit"]) == job["runtime"], (job, info["TimeLimit"])
+        assert int(info["NumCPUs"]) == job["threads"], (job, info["NumCPUs"])
+
+
+# ---- the outputs of the two runs
+
+
+def _is_timing(key):
+    """Fields that measure the run, not its result: wall times and the software provenance."""
+    return key.startswith(("seconds", "ms_per", "timing")) or key == "provenance"
+
+
+def _drop_timing(obj):
+    if isinstance(obj, dict):
+        return {k: _drop_timing(v) for k, v in obj.items() if not _is_timing(k)}
+    if isinstance(obj, list):
+        return [_drop_timing(v) for v in obj]
+    return obj
+
+
+def _same_file(a, b):
+    if a.suffix == ".npz":
+        with np.load(a) as x, np.load(b) as y:
+            keys = sorted(k for k in x.files if not _is_timing(k))
+            return keys == sorted(k for k in y.files if not _is_timing(k)) and all(
+                np.array_equal(x[k], y[k], equal_nan=x[k].dtype.kind in "fc") for k in keys)
+    if a.suffix == ".json":
+        return _drop_timing(json.loads(a.read_text())) == _drop_timing(json.loads(b.read_text()))
+    if a.suffix == ".csv":
+        x, y = pd.read_csv(a), pd.read_csv(b)
+        return x.drop(columns=[c for c in x if _is_timing(c)]).equals(y.drop(columns=[c for c in y if _is_timing(c)]))
+    return a.read_bytes() == b.read_bytes()
+
+
+def _outputs(work):
+    return sorted(p.relative_to(work) for d in ("resources", "results", "reports") for p in (work / d).rglob("*")
+                  if p.is_file() and "benchmarks" not in p.parts)
+
+
+def test_outputs_equal_a_local_run(slurm_run, local_run):
+    work, _ = slurm_run
+    assert _outputs(work) == _outputs(local_run)
+    assert len(_outputs(work)) >= 10
+    differ = [str(p) for p in _outputs(local_run) if not _same_file(local_run / p, work / p)]
+    assert not differ, differ
