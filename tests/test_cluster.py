@@ -12,7 +12,6 @@ still crosses every kind of rule boundary: two scenes -> their sample sets (one 
 (two threads, all scenes). The same targets run once through SLURM and once locally.
 """
 import json
-import re
 import shutil
 import subprocess
 import sys
@@ -22,6 +21,8 @@ import numpy as np
 import pandas as pd
 import pytest
 import yaml
+
+import snakemake_jobs
 
 ROOT = Path(__file__).resolve().parent.parent
 pytestmark = pytest.mark.cluster
@@ -94,25 +95,7 @@ def local_run(tmp_path_factory):
     return work
 
 
-# ---- what Snakemake printed about each job
-
-
-def _jobs(text):
-    """Snakemake's job id -> {"rule", "threads", "mem_mb", "runtime", "slurm_id"} from its output."""
-    jobs, current = {}, None
-    for line in text.splitlines():
-        if m := re.match(r"(?:local)?rule (\w+):$", line):
-            current = {"rule": m[1], "threads": 1}
-        elif current is not None and (m := re.match(r"\s+jobid: (\d+)$", line)):
-            jobs[int(m[1])] = current
-        elif current is not None and (m := re.match(r"\s+threads: (\d+)$", line)):
-            current["threads"] = int(m[1])
-        elif current is not None and (m := re.match(r"\s+resources: (.*)$", line)):
-            res = dict(kv.split("=", 1) for kv in m[1].split(", "))
-            current["mem_mb"], current["runtime"] = int(res["mem_mb"]), int(res["runtime"])
-        elif m := re.match(r"Job (\d+) has been submitted with SLURM jobid (\d+)", line):
-            jobs[int(m[1])]["slurm_id"] = m[2]
-    return jobs
+# ---- what SLURM recorded of each job
 
 
 def _scontrol(slurm_id):
@@ -130,7 +113,7 @@ def _minutes(limit):
 
 def test_every_job_ran_as_a_slurm_job(slurm_run):
     work, text = slurm_run
-    jobs = _jobs(text)
+    jobs = snakemake_jobs.jobs(text)
     counts = {rule: sum(j["rule"] == rule for j in jobs.values()) for rule in EXPECTED_JOBS}
     assert counts == EXPECTED_JOBS and len(jobs) == sum(EXPECTED_JOBS.values()), jobs
     for job in jobs.values():
@@ -145,7 +128,7 @@ def test_every_job_ran_as_a_slurm_job(slurm_run):
 
 def test_slurm_allocated_each_jobs_declared_resources(slurm_run):
     _, text = slurm_run
-    for job in _jobs(text).values():
+    for job in snakemake_jobs.jobs(text).values():
         info = _scontrol(job["slurm_id"])
         assert info["MinMemoryNode"] == f"{job['mem_mb']}M", (job, info["MinMemoryNode"])
         assert _minutes(info["TimeLimit"]) == job["runtime"], (job, info["TimeLimit"])

@@ -7,8 +7,11 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import pytest
 import yaml
+
+import snakemake_jobs
 
 ROOT = Path(__file__).resolve().parent.parent
 SNAKEMAKE = [sys.executable, "-m", "snakemake"]
@@ -63,6 +66,26 @@ def test_changing_one_scene_reruns_only_that_scene(smoke_dir, tmp_path):
     for other in ("arch", "sun_sky"):
         assert f"scene={other}" not in text
 
+
+
+def test_each_job_declares_the_memory_and_time_its_benchmark_recorded(smoke_dir):
+    """Every job's mem_mb and runtime cover the max RSS and wall time of its benchmark: file."""
+    dry = _run(["--configfile", str(ROOT / "config.smoke.yaml"), "--cores", "2", "--dry-run", "--forceall",
+                "--directory", str(smoke_dir)], smoke_dir)
+    assert dry.returncode == 0, dry.stderr[-3000:]
+    jobs = [j for j in snakemake_jobs.jobs(dry.stdout + dry.stderr).values() if j["rule"] != "all"]
+    assert jobs and all("benchmark" in j and "mem_mb" in j for j in jobs), jobs
+    rules = {j["rule"] for j in jobs}
+    assert rules == {p.name for p in (smoke_dir / "results/benchmarks").iterdir()}
+    short = []
+    for job in jobs:
+        record = pd.read_csv(smoke_dir / job["benchmark"], sep="\t", na_values="NA").iloc[-1]
+        assert record["s"] <= 60 * job["runtime"], (job, record["s"])
+        if pd.isna(record["max_rss"]):  # the job ended before Snakemake's first RSS sample
+            short.append(job["rule"])
+        else:
+            assert record["max_rss"] <= job["mem_mb"], (job, record["max_rss"])
+    assert len(short) < len(jobs) / 2, short
 
 @pytest.mark.parametrize(
     "patch, key",

@@ -1,6 +1,8 @@
 # Shared set-up: config validation (defaults filled in), file names, scene specs, resource
 # formulas, target list.
+import collections
 import hashlib
+import math
 import os
 
 import yaml
@@ -193,55 +195,161 @@ def largest_n_first(wildcards):
     return int(wildcards.n)
 
 
-# ---- resources: memory in MB and runtime in minutes of the costly jobs. Each runtime is an
-# estimate at N = REFERENCE_N scaled by N^3 (factorisations) or N (prediction).
+# ---- resources: every rule's memory (mem_mb, MB) and runtime (minutes), what a scheduler such
+# as SLURM allocates and may enforce. Both come from measured peaks with a stated margin:
+#
+#   mem_mb  = MEM_MARGIN x (max RSS + JOB_OVERHEAD_MB), rounded up to 100 MB
+#   runtime = RUNTIME_MARGIN x wall time, at least MIN_RUNTIME minutes
+#
+# Source: PEAKS, each rule's largest max_rss (MB) and wall time (s) over its jobs in the
+# `benchmark:` files (results/benchmarks/<rule>/*.tsv) of a paper-scale run of config.yaml on the
+# project's 2-core machine. Snakemake samples the RSS every 0.5 s in a job's first 15 s and every
+# 30 s after, so a brief spike can escape it; that run shared a loaded machine at low priority, so
+# its wall times are inflated (upper bounds). The rules that run once per N (or at one large N)
+# scale the peak of their job at PEAK_SCALE by an array model and a work model (ScaledPeak).
+# ESTIMATED and ESTIMATED_PEAKS hold the rules without a paper-scale measurement: estimates.
 
-REFERENCE_N = 4000
+MEM_MARGIN = 1.5
+RUNTIME_MARGIN = 2.0
+MIN_RUNTIME = 5  # minutes
+#: Snakemake's own processes in a job besides the rule's script, which benchmark: files leave out:
+#: under SLURM the job step and the job, each a Python process with Snakemake loaded (~135 MB)
+JOB_OVERHEAD_MB = 300
+#: the Python process of a rule's script before its arrays (numpy, scipy, matplotlib, snakemake)
+INTERPRETER_MB = 120
 RECONSTRUCT_CACHE_BYTES = 1e9  # the reconstruct job's cache of cross distances (SharedEvaluator)
+
+Peak = collections.namedtuple("Peak", "mb seconds")
+
+#: rule name -> Peak(max RSS in MB, wall seconds) of its largest job at paper scale (see above)
+PEAKS = {
+    "scene": Peak(282, 14),
+    "sample": Peak(60, 3),
+    "contact_sheet": Peak(191, 17),
+    "scene_statistics": Peak(140, 5),
+    "scene_statistics_report": Peak(128, 7),
+    "figure1": Peak(81, 5),
+    "figure3": Peak(129, 10),
+    "learn": Peak(2003, 1565),
+    "support_profile": Peak(1826, 921),
+    "rotation": Peak(378, 28),
+    "provenance": Peak(37, 1),
+}
+#: rule name -> (mem_mb, runtime) declared without a paper-scale measurement (estimates)
+ESTIMATED = {
+    "table2": (1000, 5),
+    "eq36": (1000, 5),
+    "table3": (1000, 5),
+    "figure4": (1000, 5),
+    "claims_learning": (500, 5),
+    "figure5": (3000, 10),
+    "claims": (500, 5),
+    "sh_reference": (3000, 30),
+    "sh_errors": (8000, 60),
+    "figure6": (1000, 5),
+    "samples_needed": (1000, 5),
+    "sh_reference_error": (500, 5),
+    "claims_sh": (500, 5),
+}
+#: the scale of PEAKS for the rules ScaledPeak scales: config.yaml's
+PEAK_SCALE = {"n": 4000, "eval_pixels": 128 * 64, "rotations": 5, "datasets": 8 * 5, "grid": 21}
+
+
+def _declared_mem_mb(rss_mb):
+    """MEM_MARGIN x (``rss_mb`` + JOB_OVERHEAD_MB), rounded up to 100 MB."""
+    return int(math.ceil(MEM_MARGIN * (rss_mb + JOB_OVERHEAD_MB) / 100) * 100)
+
+
+def _declared_runtime(seconds):
+    """RUNTIME_MARGIN x ``seconds`` in whole minutes, at least MIN_RUNTIME."""
+    return max(MIN_RUNTIME, math.ceil(RUNTIME_MARGIN * seconds / 60))
+
+
+def peak_mem_mb(name):
+    """Declared memory of the rule ``name`` (its cost does not grow with N), from its measured peak."""
+    if name in ESTIMATED:
+        return ESTIMATED[name][0]
+    return _declared_mem_mb(PEAKS[name].mb)
+
+
+def peak_runtime(name):
+    """Declared runtime of the rule ``name`` (its cost does not grow with N), from its measured time."""
+    if name in ESTIMATED:
+        return ESTIMATED[name][1]
+    return _declared_runtime(PEAKS[name].seconds)
+
+
+class ScaledPeak:
+    """Resources of a rule whose cost grows with N, from the peak of its job at PEAK_SCALE.
+
+    ``model(wildcards)`` gives a job's (array bytes, work) and ``reference`` the same at
+    PEAK_SCALE. The RSS scales as INTERPRETER_MB + (peak MB - INTERPRETER_MB) x bytes /
+    reference bytes, the wall time as peak seconds x work / reference work. The peak is
+    PEAKS[name], else the estimate ESTIMATED_PEAKS[name].
+    """
+
+    def __init__(self, name, model, reference):
+        self.name, self.model, self.reference = name, model, reference
+        self.peak = PEAKS[name] if name in PEAKS else ESTIMATED_PEAKS[name]
+
+    def mem_mb(self, wildcards):
+        nbytes, _ = self.model(wildcards)
+        rss = INTERPRETER_MB + (self.peak.mb - INTERPRETER_MB) * nbytes / self.reference[0]
+        return _declared_mem_mb(rss)
+
+    def runtime(self, wildcards):
+        _, work = self.model(wildcards)
+        return _declared_runtime(self.peak.seconds * work / self.reference[1])
 
 
 def _pixels(res):
     return res["width"] * res["height"]
 
 
-def _mem_mb(nbytes):
-    """``nbytes`` of arrays in MB plus 800 MB for the interpreter and libraries."""
-    return int(nbytes / 1e6) + 800
+def learn_model(n, eval_pixels, rotations, datasets):
+    """(bytes, work) of a learn or support_profile job: cached cross distances (8 P n bytes per
+    rotation) + six n x n matrices; work ~ datasets x n^3."""
+    return 8 * eval_pixels * n * rotations + 6 * 8 * n**2, datasets * n**3
 
 
-def _runtime(minutes):
-    """The estimate ``minutes`` plus 5, at least 10."""
-    return max(10, int(minutes) + 5)
+def figure4_grid_model(n, eval_pixels, grid):
+    """(bytes, work) of a figure4_grid job: one dataset's cross distances (8 P n bytes) + four
+    n x n matrices; work ~ grid^2 x n^3."""
+    return 8 * eval_pixels * n + 4 * 8 * n**2, grid**2 * n**3
 
 
-def learn_mem_mb(wildcards):
-    """Cached cross distances (8 P n bytes per rotation) + six n x n matrices."""
-    n = int(wildcards.n)
-    return _mem_mb(8 * _pixels(config["learning"]["eval_resolution"]) * n * len(ROTATIONS) + 6 * 8 * n * n)
+def reconstruct_model(n, datasets):
+    """(bytes, work) of a reconstruct job: the cross-distance cache + six n x n matrices;
+    work ~ datasets x n (prediction dominates)."""
+    return RECONSTRUCT_CACHE_BYTES + 6 * 8 * n**2, datasets * n
 
 
-def learn_runtime(wildcards):
-    """An hour at N = REFERENCE_N, ~N^3."""
-    return _runtime(60 * (int(wildcards.n) / REFERENCE_N) ** 3)
+def _this_learn_job(wildcards):
+    return learn_model(int(wildcards.n), _pixels(config["learning"]["eval_resolution"]), len(ROTATIONS),
+                       len(SCENES) * len(ROTATIONS))
 
 
-def figure4_grid_mem_mb(wildcards):
-    """Cross distances of one dataset (8 P n bytes) + four n x n matrices, at learning.figure4.n."""
-    n = config["learning"]["figure4"]["n"]
-    return _mem_mb(8 * _pixels(config["learning"]["eval_resolution"]) * n + 4 * 8 * n**2)
-
-
-def figure4_grid_runtime(wildcards):
-    """3 minutes per point of the grid x grid at N = REFERENCE_N, ~N^3."""
+def _this_figure4_grid_job(wildcards):
     f4 = config["learning"]["figure4"]
-    return _runtime(3 * f4["grid"] ** 2 * (f4["n"] / REFERENCE_N) ** 3)
+    return figure4_grid_model(f4["n"], _pixels(config["learning"]["eval_resolution"]), f4["grid"])
 
 
-def reconstruct_mem_mb(wildcards):
-    """The cross-distance cache + six n x n matrices."""
-    return _mem_mb(RECONSTRUCT_CACHE_BYTES + 6 * 8 * int(wildcards.n) ** 2)
+def _this_reconstruct_job(wildcards):
+    return reconstruct_model(int(wildcards.n), len(SCENES) * len(ROTATIONS))
 
 
-def reconstruct_runtime(wildcards):
-    """20 minutes at N = REFERENCE_N, ~N."""
-    return _runtime(20 * int(wildcards.n) / REFERENCE_N)
+_PS = PEAK_SCALE
+_LEARN_REFERENCE = learn_model(_PS["n"], _PS["eval_pixels"], _PS["rotations"], _PS["datasets"])
+#: rule name -> Peak estimated (not measured) at PEAK_SCALE, from the array model + 800 MB and
+#: 3 minutes per grid point (figure4_grid) or 20 minutes (reconstruct)
+ESTIMATED_PEAKS = {
+    "figure4_grid": Peak(figure4_grid_model(_PS["n"], _PS["eval_pixels"], _PS["grid"])[0] / 1e6 + 800,
+                         3 * 60 * _PS["grid"] ** 2),
+    "reconstruct": Peak(reconstruct_model(_PS["n"], _PS["datasets"])[0] / 1e6 + 800, 20 * 60),
+}
+LEARN_RESOURCES = ScaledPeak("learn", _this_learn_job, _LEARN_REFERENCE)
+SUPPORT_PROFILE_RESOURCES = ScaledPeak("support_profile", _this_learn_job, _LEARN_REFERENCE)
+FIGURE4_GRID_RESOURCES = ScaledPeak(
+    "figure4_grid", _this_figure4_grid_job, figure4_grid_model(_PS["n"], _PS["eval_pixels"], _PS["grid"]))
+RECONSTRUCT_RESOURCES = ScaledPeak(
+    "reconstruct", _this_reconstruct_job, reconstruct_model(_PS["n"], _PS["datasets"]))

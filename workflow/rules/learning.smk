@@ -31,8 +31,8 @@ rule learn:
     priority: largest_n_first
     threads: 1
     resources:
-        mem_mb=learn_mem_mb,
-        runtime=learn_runtime,
+        mem_mb=LEARN_RESOURCES.mem_mb,
+        runtime=LEARN_RESOURCES.runtime,
     script:
         "../scripts/learn.py"
 
@@ -56,8 +56,8 @@ rule support_profile:
     priority: largest_n_first
     threads: 1
     resources:
-        mem_mb=learn_mem_mb,
-        runtime=learn_runtime,
+        mem_mb=SUPPORT_PROFILE_RESOURCES.mem_mb,
+        runtime=SUPPORT_PROFILE_RESOURCES.runtime,
     script:
         "../scripts/support_profile.py"
 
@@ -86,8 +86,8 @@ rule table2:
         "results/benchmarks/table2/table2.tsv"
     threads: 1
     resources:
-        mem_mb=1000,
-        runtime=5,
+        mem_mb=peak_mem_mb("table2"),
+        runtime=peak_runtime("table2"),
     script:
         "../scripts/table2.py"
 
@@ -109,8 +109,8 @@ rule eq36:
         "results/benchmarks/eq36/eq36.tsv"
     threads: 1
     resources:
-        mem_mb=1000,
-        runtime=5,
+        mem_mb=peak_mem_mb("eq36"),
+        runtime=peak_runtime("eq36"),
     script:
         "../scripts/eq36.py"
 
@@ -142,8 +142,8 @@ rule table3:
         "results/benchmarks/table3/table3.tsv"
     threads: 1
     resources:
-        mem_mb=1000,
-        runtime=5,
+        mem_mb=peak_mem_mb("table3"),
+        runtime=peak_runtime("table3"),
     script:
         "../scripts/table3.py"
 
@@ -169,8 +169,8 @@ rule figure4_grid:
         "results/benchmarks/figure4_grid/{kernel}.tsv"
     threads: 1
     resources:
-        mem_mb=figure4_grid_mem_mb,
-        runtime=figure4_grid_runtime,
+        mem_mb=FIGURE4_GRID_RESOURCES.mem_mb,
+        runtime=FIGURE4_GRID_RESOURCES.runtime,
     script:
         "../scripts/figure4_grid.py"
 
@@ -187,8 +187,8 @@ rule figure4:
         "results/benchmarks/figure4/figure4.tsv"
     threads: 1
     resources:
-        mem_mb=1000,
-        runtime=5,
+        mem_mb=peak_mem_mb("figure4"),
+        runtime=peak_runtime("figure4"),
     script:
         "../scripts/figure4.py"
 
@@ -214,8 +214,8 @@ rule claims_learning:
         "results/benchmarks/claims_learning/claims_learning.tsv"
     threads: 1
     resources:
-        mem_mb=500,
-        runtime=5,
+        mem_mb=peak_mem_mb("claims_learning"),
+        runtime=peak_runtime("claims_learning"),
     script:
         "../scripts/claims_learning.py"
 

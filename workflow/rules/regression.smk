@@ -26,8 +26,8 @@ rule reconstruct:
         "results/benchmarks/reconstruct/{kernel}_N{n}.tsv"
     threads: 1
     resources:
-        mem_mb=reconstruct_mem_mb,
-        runtime=reconstruct_runtime,
+        mem_mb=RECONSTRUCT_RESOURCES.mem_mb,
+        runtime=RECONSTRUCT_RESOURCES.runtime,
     script:
         "../scripts/reconstruct.py"
 
@@ -61,8 +61,8 @@ rule figure5:
         "results/benchmarks/figure5/figure5.tsv"
     threads: 1
     resources:
-        mem_mb=3000,
-        runtime=10,
+        mem_mb=peak_mem_mb("figure5"),
+        runtime=peak_runtime("figure5"),
     script:
         "../scripts/figure5.py"
 

@@ -21,8 +21,8 @@ rule claims:
         "results/benchmarks/claims/claims.tsv"
     threads: 1
     resources:
-        mem_mb=500,
-        runtime=5,
+        mem_mb=peak_mem_mb("claims"),
+        runtime=peak_runtime("claims"),
     script:
         "../scripts/claims.py"
 
@@ -40,8 +40,8 @@ rule provenance:
         "results/benchmarks/provenance/provenance.tsv"
     threads: 1
     resources:
-        mem_mb=300,
-        runtime=5,
+        mem_mb=peak_mem_mb("provenance"),
+        runtime=peak_runtime("provenance"),
     script:
         "../scripts/provenance.py"
 

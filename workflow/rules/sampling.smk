@@ -18,8 +18,8 @@ rule sample:
         "results/benchmarks/sample/{scene}.tsv"
     threads: 1
     resources:
-        mem_mb=1500,
-        runtime=10,
+        mem_mb=peak_mem_mb("sample"),
+        runtime=peak_runtime("sample"),
     script:
         "../scripts/sample.py"
 

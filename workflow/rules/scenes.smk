@@ -23,8 +23,8 @@ rule scene:
         "results/benchmarks/scene/{scene}.tsv"
     threads: 1
     resources:
-        mem_mb=1000,
-        runtime=10,
+        mem_mb=peak_mem_mb("scene"),
+        runtime=peak_runtime("scene"),
     script:
         "../scripts/scene.py"
 
@@ -46,8 +46,8 @@ rule contact_sheet:
         "results/benchmarks/contact_sheet/contact_sheet.tsv"
     threads: 1
     resources:
-        mem_mb=2000,
-        runtime=10,
+        mem_mb=peak_mem_mb("contact_sheet"),
+        runtime=peak_runtime("contact_sheet"),
     script:
         "../scripts/contact_sheet.py"
 
@@ -74,8 +74,8 @@ rule scene_statistics:
         "results/benchmarks/scene_statistics/{scene}.tsv"
     threads: 1
     resources:
-        mem_mb=1500,
-        runtime=5,
+        mem_mb=peak_mem_mb("scene_statistics"),
+        runtime=peak_runtime("scene_statistics"),
     script:
         "../scripts/scene_statistics.py"
 
@@ -96,8 +96,8 @@ rule scene_statistics_report:
         "results/benchmarks/scene_statistics_report/scene_statistics_report.tsv"
     threads: 1
     resources:
-        mem_mb=1000,
-        runtime=5,
+        mem_mb=peak_mem_mb("scene_statistics_report"),
+        runtime=peak_runtime("scene_statistics_report"),
     script:
         "../scripts/scene_statistics_report.py"
 

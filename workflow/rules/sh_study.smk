@@ -38,8 +38,8 @@ rule sh_reference:
         "results/benchmarks/sh_reference/sh_reference.tsv"
     threads: 2
     resources:
-        mem_mb=3000,
-        runtime=30,
+        mem_mb=peak_mem_mb("sh_reference"),
+        runtime=peak_runtime("sh_reference"),
     script:
         "../scripts/sh_reference.py"
 
@@ -65,8 +65,8 @@ rule sh_errors:
         "results/benchmarks/sh_errors/sh_errors.tsv"
     threads: 2
     resources:
-        mem_mb=8000,
-        runtime=60,
+        mem_mb=peak_mem_mb("sh_errors"),
+        runtime=peak_runtime("sh_errors"),
     script:
         "../scripts/sh_errors.py"
 
@@ -86,8 +86,8 @@ rule figure6:
         "results/benchmarks/figure6/figure6.tsv"
     threads: 1
     resources:
-        mem_mb=1000,
-        runtime=5,
+        mem_mb=peak_mem_mb("figure6"),
+        runtime=peak_runtime("figure6"),
     script:
         "../scripts/figure6.py"
 
@@ -106,8 +106,8 @@ rule samples_needed:
         "results/benchmarks/samples_needed/samples_needed.tsv"
     threads: 1
     resources:
-        mem_mb=1000,
-        runtime=5,
+        mem_mb=peak_mem_mb("samples_needed"),
+        runtime=peak_runtime("samples_needed"),
     script:
         "../scripts/samples_needed.py"
 
@@ -126,8 +126,8 @@ rule sh_reference_error:
         "results/benchmarks/sh_reference_error/sh_reference_error.tsv"
     threads: 1
     resources:
-        mem_mb=500,
-        runtime=5,
+        mem_mb=peak_mem_mb("sh_reference_error"),
+        runtime=peak_runtime("sh_reference_error"),
     script:
         "../scripts/sh_reference_error.py"
 
@@ -149,8 +149,8 @@ rule rotation:
         "results/benchmarks/rotation/rotation.tsv"
     threads: 1
     resources:
-        mem_mb=2000,
-        runtime=10,
+        mem_mb=peak_mem_mb("rotation"),
+        runtime=peak_runtime("rotation"),
     script:
         "../scripts/rotation.py"
 
@@ -169,8 +169,8 @@ rule claims_sh:
         "results/benchmarks/claims_sh/claims_sh.tsv"
     threads: 1
     resources:
-        mem_mb=500,
-        runtime=5,
+        mem_mb=peak_mem_mb("claims_sh"),
+        runtime=peak_runtime("claims_sh"),
     script:
         "../scripts/claims_sh.py"
 

@@ -16,8 +16,8 @@ rule figure1:
         "results/benchmarks/figure1/figure1.tsv"
     threads: 1
     resources:
-        mem_mb=500,
-        runtime=5,
+        mem_mb=peak_mem_mb("figure1"),
+        runtime=peak_runtime("figure1"),
     script:
         "../scripts/figure1.py"
 
@@ -39,8 +39,8 @@ rule figure3:
         "results/benchmarks/figure3/figure3.tsv"
     threads: 1
     resources:
-        mem_mb=500,
-        runtime=5,
+        mem_mb=peak_mem_mb("figure3"),
+        runtime=peak_runtime("figure3"),
     script:
         "../scripts/figure3.py"
 

@@ -1,0 +1,30 @@
+"""The jobs Snakemake printed in a run or dry run, for tests that check what each job declared."""
+import re
+
+
+def jobs(text):
+    """Snakemake's output -> {job id: {"rule", "threads", "mem_mb", "runtime", "benchmark", "slurm_id"}}.
+
+    Each job's block ("rule NAME:", then "jobid:", "threads:", "resources:", "benchmark:"
+    lines); ``benchmark`` and ``slurm_id`` only where printed (the latter by the SLURM
+    executor: "Job N has been submitted with SLURM jobid M").
+    """
+    found, current = {}, None
+    for line in text.splitlines():
+        if m := re.match(r"(?:local)?rule (\w+):$", line):
+            current = {"rule": m[1], "threads": 1}
+        elif m := re.match(r"Job (\d+) has been submitted with SLURM jobid (\d+)", line):
+            found[int(m[1])]["slurm_id"] = m[2]
+        elif current is None or not (m := re.match(r"\s+(jobid|threads|resources|benchmark): (.*)$", line)):
+            continue
+        elif m[1] == "jobid":
+            found[int(m[2])] = current
+        elif m[1] == "threads":
+            current["threads"] = int(m[2])
+        elif m[1] == "benchmark":
+            current["benchmark"] = m[2]
+        else:
+            res = dict(kv.split("=", 1) for kv in m[2].split(", "))
+            if "mem_mb" in res:
+                current["mem_mb"], current["runtime"] = int(res["mem_mb"]), int(res["runtime"])
+    return found
