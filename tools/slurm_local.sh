@@ -14,6 +14,7 @@
 # is not found inside the job. An existing slurm.conf that this script did not write is left alone
 # (start fails). State, logs and pid files live in SLURM_LOCAL_DIR (default /tmp/slurm_local).
 set -euo pipefail
+export PATH="$PATH:/usr/sbin:/sbin"  # the daemons live in sbin
 
 DIR="${SLURM_LOCAL_DIR:-/tmp/slurm_local}"
 CONF=/etc/slurm/slurm.conf

@@ -198,16 +198,19 @@ def largest_n_first(wildcards):
 # ---- resources: every rule's memory (mem_mb, MB) and runtime (minutes), what a scheduler such
 # as SLURM allocates and may enforce. Both come from measured peaks with a stated margin:
 #
-#   mem_mb  = MEM_MARGIN x (max RSS + JOB_OVERHEAD_MB), rounded up to 100 MB
+#   mem_mb  = MEM_MARGIN x (max(max RSS, INTERPRETER_MB) + JOB_OVERHEAD_MB), rounded up to 100 MB
 #   runtime = RUNTIME_MARGIN x wall time, at least MIN_RUNTIME minutes
 #
 # Source: PEAKS, each rule's largest max_rss (MB) and wall time (s) over its jobs in the
-# `benchmark:` files (results/benchmarks/<rule>/*.tsv) of a paper-scale run of config.yaml on the
-# project's 2-core machine. Snakemake samples the RSS every 0.5 s in a job's first 15 s and every
-# 30 s after, so a brief spike can escape it; that run shared a loaded machine at low priority, so
-# its wall times are inflated (upper bounds). The rules that run once per N (or at one large N)
-# scale the peak of their job at PEAK_SCALE by an array model and a work model (ScaledPeak).
-# ESTIMATED and ESTIMATED_PEAKS hold the rules without a paper-scale measurement: estimates.
+# `benchmark:` files (results/benchmarks/<rule>/*.tsv) of two paper-scale runs of config.yaml on
+# the project's 2-core machine, one of them niced on a loaded machine: the wall times are
+# inflated, upper bounds. Snakemake samples the RSS every 0.5 s in a job's first 15 s and every
+# 30 s after, so a brief spike can escape it, and a job shorter than the first sample records
+# (almost) nothing: hence the margin and the INTERPRETER_MB floor. The rules with one job per N,
+# or one at a configured N, scale the peak of their job at PEAK_SCALE by an array model (memory)
+# and a work model (time): ScaledPeak. The others declare their paper-scale peak whatever the
+# config; a config larger than config.yaml in their sizes (the resolutions, sh_study's n_max,
+# lmax or reference_samples) needs a new measurement.
 
 MEM_MARGIN = 1.5
 RUNTIME_MARGIN = 2.0
@@ -225,39 +228,46 @@ Peak = collections.namedtuple("Peak", "mb seconds")
 PEAKS = {
     "scene": Peak(282, 14),
     "sample": Peak(60, 3),
-    "contact_sheet": Peak(191, 17),
+    "contact_sheet": Peak(190, 17),
     "scene_statistics": Peak(140, 5),
     "scene_statistics_report": Peak(128, 7),
     "figure1": Peak(81, 5),
-    "figure3": Peak(129, 10),
-    "learn": Peak(2003, 1565),
+    "figure3": Peak(130, 10),
+    "learn": Peak(2003, 2628),
     "support_profile": Peak(1826, 921),
-    "rotation": Peak(378, 28),
+    "table2": Peak(96, 3),
+    "eq36": Peak(141, 5),
+    "table3": Peak(138, 3),
+    "figure4_grid": Peak(771, 586),
+    "figure4": Peak(120, 5),
+    "claims_learning": Peak(73, 1),
+    "reconstruct": Peak(580, 47),
+    "figure5": Peak(535, 39),
+    "sh_reference": Peak(360, 341),
+    "sh_errors": Peak(1169, 1550),
+    "figure6": Peak(154, 4),
+    "samples_needed": Peak(100, 2),
+    "sh_reference_error": Peak(97, 18),
+    "rotation": Peak(378, 77),
+    "claims_sh": Peak(87, 1),
+    "claims": Peak(1, 1),
     "provenance": Peak(37, 1),
 }
-#: rule name -> (mem_mb, runtime) declared without a paper-scale measurement (estimates)
-ESTIMATED = {
-    "table2": (1000, 5),
-    "eq36": (1000, 5),
-    "table3": (1000, 5),
-    "figure4": (1000, 5),
-    "claims_learning": (500, 5),
-    "figure5": (3000, 10),
-    "claims": (500, 5),
-    "sh_reference": (3000, 30),
-    "sh_errors": (8000, 60),
-    "figure6": (1000, 5),
-    "samples_needed": (1000, 5),
-    "sh_reference_error": (500, 5),
-    "claims_sh": (500, 5),
+#: the sizes at which PEAKS were measured (config.yaml's), for ScaledPeak
+PEAK_SCALE = {
+    "n": 4000,
+    "eval_pixels": 128 * 64,
+    "image_pixels": 512 * 256,
+    "map_pixels": 1024 * 512,
+    "scenes": 8,
+    "rotations": 5,
+    "grid": 21,
 }
-#: the scale of PEAKS for the rules ScaledPeak scales: config.yaml's
-PEAK_SCALE = {"n": 4000, "eval_pixels": 128 * 64, "rotations": 5, "datasets": 8 * 5, "grid": 21}
 
 
 def _declared_mem_mb(rss_mb):
-    """MEM_MARGIN x (``rss_mb`` + JOB_OVERHEAD_MB), rounded up to 100 MB."""
-    return int(math.ceil(MEM_MARGIN * (rss_mb + JOB_OVERHEAD_MB) / 100) * 100)
+    """MEM_MARGIN x (max(``rss_mb``, INTERPRETER_MB) + JOB_OVERHEAD_MB), rounded up to 100 MB."""
+    return int(math.ceil(MEM_MARGIN * (max(rss_mb, INTERPRETER_MB) + JOB_OVERHEAD_MB) / 100) * 100)
 
 
 def _declared_runtime(seconds):
@@ -266,39 +276,34 @@ def _declared_runtime(seconds):
 
 
 def peak_mem_mb(name):
-    """Declared memory of the rule ``name`` (its cost does not grow with N), from its measured peak."""
-    if name in ESTIMATED:
-        return ESTIMATED[name][0]
+    """Declared memory of the rule ``name`` from its measured peak (not scaled to the config)."""
     return _declared_mem_mb(PEAKS[name].mb)
 
 
 def peak_runtime(name):
-    """Declared runtime of the rule ``name`` (its cost does not grow with N), from its measured time."""
-    if name in ESTIMATED:
-        return ESTIMATED[name][1]
+    """Declared runtime of the rule ``name`` from its measured time (not scaled to the config)."""
     return _declared_runtime(PEAKS[name].seconds)
 
 
 class ScaledPeak:
-    """Resources of a rule whose cost grows with N, from the peak of its job at PEAK_SCALE.
+    """Resources of a rule whose cost grows with N, from PEAKS[name] measured at PEAK_SCALE.
 
-    ``model(wildcards)`` gives a job's (array bytes, work) and ``reference`` the same at
-    PEAK_SCALE. The RSS scales as INTERPRETER_MB + (peak MB - INTERPRETER_MB) x bytes /
-    reference bytes, the wall time as peak seconds x work / reference work. The peak is
-    PEAKS[name], else the estimate ESTIMATED_PEAKS[name].
+    ``model(sizes)`` gives a job's (array bytes, work) from a dict of sizes like PEAK_SCALE,
+    ``sizes(wildcards)`` the sizes of a job of this run. The RSS scales as INTERPRETER_MB +
+    (peak MB - INTERPRETER_MB) x bytes / bytes at PEAK_SCALE, the wall time as peak seconds x
+    work / work at PEAK_SCALE.
     """
 
-    def __init__(self, name, model, reference):
-        self.name, self.model, self.reference = name, model, reference
-        self.peak = PEAKS[name] if name in PEAKS else ESTIMATED_PEAKS[name]
+    def __init__(self, name, model, sizes):
+        self.peak, self.model, self.sizes = PEAKS[name], model, sizes
+        self.reference = model(PEAK_SCALE)
 
     def mem_mb(self, wildcards):
-        nbytes, _ = self.model(wildcards)
-        rss = INTERPRETER_MB + (self.peak.mb - INTERPRETER_MB) * nbytes / self.reference[0]
-        return _declared_mem_mb(rss)
+        nbytes, _ = self.model(self.sizes(wildcards))
+        return _declared_mem_mb(INTERPRETER_MB + (self.peak.mb - INTERPRETER_MB) * nbytes / self.reference[0])
 
     def runtime(self, wildcards):
-        _, work = self.model(wildcards)
+        _, work = self.model(self.sizes(wildcards))
         return _declared_runtime(self.peak.seconds * work / self.reference[1])
 
 
@@ -306,50 +311,53 @@ def _pixels(res):
     return res["width"] * res["height"]
 
 
-def learn_model(n, eval_pixels, rotations, datasets):
+def learn_model(size):
     """(bytes, work) of a learn or support_profile job: cached cross distances (8 P n bytes per
-    rotation) + six n x n matrices; work ~ datasets x n^3."""
-    return 8 * eval_pixels * n * rotations + 6 * 8 * n**2, datasets * n**3
+    rotation), the scene maps (8 bytes a pixel) and four n x n matrices; work ~ datasets x n^3."""
+    n = size["n"]
+    nbytes = 8 * size["eval_pixels"] * n * size["rotations"] + 8 * size["map_pixels"] * size["scenes"] + 4 * 8 * n**2
+    return nbytes, size["scenes"] * size["rotations"] * n**3
 
 
-def figure4_grid_model(n, eval_pixels, grid):
-    """(bytes, work) of a figure4_grid job: one dataset's cross distances (8 P n bytes) + four
+def figure4_grid_model(size):
+    """(bytes, work) of a figure4_grid job: one dataset's cross distances (8 P n bytes) and four
     n x n matrices; work ~ grid^2 x n^3."""
-    return 8 * eval_pixels * n + 4 * 8 * n**2, grid**2 * n**3
+    n = size["n"]
+    return 8 * size["eval_pixels"] * n + 4 * 8 * n**2, size["grid"] ** 2 * n**3
 
 
-def reconstruct_model(n, datasets):
-    """(bytes, work) of a reconstruct job: the cross-distance cache + six n x n matrices;
-    work ~ datasets x n (prediction dominates)."""
-    return RECONSTRUCT_CACHE_BYTES + 6 * 8 * n**2, datasets * n
+def reconstruct_model(size):
+    """(bytes, work) of a reconstruct job: every dataset's values on the image grid and the scene
+    maps (8 bytes a pixel) and three n x n matrices; work ~ datasets x n (prediction)."""
+    n, datasets = size["n"], size["scenes"] * size["rotations"]
+    nbytes = 8 * (size["image_pixels"] * datasets + size["map_pixels"] * size["scenes"]) + 3 * 8 * n**2
+    return nbytes, datasets * n
 
 
-def _this_learn_job(wildcards):
-    return learn_model(int(wildcards.n), _pixels(config["learning"]["eval_resolution"]), len(ROTATIONS),
-                       len(SCENES) * len(ROTATIONS))
+def _sizes(n):
+    """This run's sizes (the keys of PEAK_SCALE) for a job at ``n`` samples."""
+    return {
+        "n": n,
+        "eval_pixels": _pixels(config["learning"]["eval_resolution"]),
+        "image_pixels": _pixels(config["regression"]["image_resolution"]),
+        "map_pixels": _pixels(config["resolution"]),
+        "scenes": len(SCENES),
+        "rotations": len(ROTATIONS),
+        "grid": config["learning"]["figure4"]["grid"],
+    }
 
 
-def _this_figure4_grid_job(wildcards):
-    f4 = config["learning"]["figure4"]
-    return figure4_grid_model(f4["n"], _pixels(config["learning"]["eval_resolution"]), f4["grid"])
+def _sizes_of_job(wildcards):
+    """The sizes of a job with an ``n`` wildcard."""
+    return _sizes(int(wildcards.n))
 
 
-def _this_reconstruct_job(wildcards):
-    return reconstruct_model(int(wildcards.n), len(SCENES) * len(ROTATIONS))
+def _sizes_of_figure4(wildcards):
+    """The sizes of a figure4_grid job: at learning.figure4.n."""
+    return _sizes(config["learning"]["figure4"]["n"])
 
 
-_PS = PEAK_SCALE
-_LEARN_REFERENCE = learn_model(_PS["n"], _PS["eval_pixels"], _PS["rotations"], _PS["datasets"])
-#: rule name -> Peak estimated (not measured) at PEAK_SCALE, from the array model + 800 MB and
-#: 3 minutes per grid point (figure4_grid) or 20 minutes (reconstruct)
-ESTIMATED_PEAKS = {
-    "figure4_grid": Peak(figure4_grid_model(_PS["n"], _PS["eval_pixels"], _PS["grid"])[0] / 1e6 + 800,
-                         3 * 60 * _PS["grid"] ** 2),
-    "reconstruct": Peak(reconstruct_model(_PS["n"], _PS["datasets"])[0] / 1e6 + 800, 20 * 60),
-}
-LEARN_RESOURCES = ScaledPeak("learn", _this_learn_job, _LEARN_REFERENCE)
-SUPPORT_PROFILE_RESOURCES = ScaledPeak("support_profile", _this_learn_job, _LEARN_REFERENCE)
-FIGURE4_GRID_RESOURCES = ScaledPeak(
-    "figure4_grid", _this_figure4_grid_job, figure4_grid_model(_PS["n"], _PS["eval_pixels"], _PS["grid"]))
-RECONSTRUCT_RESOURCES = ScaledPeak(
-    "reconstruct", _this_reconstruct_job, reconstruct_model(_PS["n"], _PS["datasets"]))
+LEARN_RESOURCES = ScaledPeak("learn", learn_model, _sizes_of_job)
+SUPPORT_PROFILE_RESOURCES = ScaledPeak("support_profile", learn_model, _sizes_of_job)
+FIGURE4_GRID_RESOURCES = ScaledPeak("figure4_grid", figure4_grid_model, _sizes_of_figure4)
+RECONSTRUCT_RESOURCES = ScaledPeak("reconstruct", reconstruct_model, _sizes_of_job)
