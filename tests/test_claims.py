@@ -1,16 +1,21 @@
 """The claims manifest (gpreport.claims): one row builder, the comparison kinds, reading and rendering."""
 import math
 
+import numpy as np
 import pandas as pd
 import pytest
 
 from gpreport.claims import (
     CLAIM_COLUMNS,
     COMPARISONS,
+    TIE_MARGIN,
     claim_row,
     claims_frame,
     claims_markdown,
+    ordering_claim_row,
+    paired_order,
     read_claims,
+    standard_error,
     tolerance_text,
     verdict,
 )
@@ -72,8 +77,8 @@ def test_claim_row_keeps_full_precision_and_every_column():
 
 
 def _fragment(path, **kw):
-    row = {"claim": "x", "source": "s", "paper": 1.0, "reproduced": 1.1, "tolerance": 0.2,
-           "comparison": "absolute", "verdict": "reproduced", "note": ""}
+    row = {"claim": "x", "source": "s", "paper": 1.0, "reproduced": 1.1, "spread": 0.05, "n_cases": 40,
+           "tolerance": 0.2, "comparison": "absolute", "verdict": "reproduced", "note": ""}
     row.update(kw)
     pd.DataFrame([row]).to_csv(path, index=False)
     return path
@@ -87,9 +92,9 @@ def test_read_and_render(tmp_path):
     claims = read_claims([a, b])
     assert list(claims["claim"]) == ["x", "y", "z"]
     md = claims_markdown(claims)
-    assert "3 claims: 2 reproduced, 1 differs, 0 not evaluated" in md
-    assert "| y | Fig 6 | 2 | 3.123 | ± 10 % | differs | see \\|text\\| |" in md  # 4 digits; pipes escaped
-    assert "| x | s | 1 | 1.1 | ± 0.2 | reproduced |" in md and "| > paper | reproduced |" in md
+    assert "3 claims: 2 reproduced, 1 differs, 0 tie, 0 not evaluated" in md
+    assert "| y | Fig 6 | 2 | 3.123 |  |  | ± 10 % | differs | see \\|text\\| |" in md  # 4 digits; pipes escaped
+    assert "| x | s | 1 | 1.1 | 0.05 | 40 | ± 0.2 | reproduced |" in md and "| > paper | reproduced |" in md
 
 
 def test_tolerance_text():
@@ -107,6 +112,8 @@ def test_tolerance_text():
     ({"tolerance": "0.5 relative"}, "bad.csv: tolerance must be a number >= 0"),
     ({"tolerance": -1.0}, "bad.csv: tolerance must be a number >= 0"),
     ({"tolerance": None}, "bad.csv: tolerance must be a number >= 0"),
+    ({"spread": -0.1}, "bad.csv: spread must be a number >= 0 or empty"),
+    ({"spread": "wide"}, "bad.csv: spread must be a number >= 0 or empty"),
 ])
 def test_bad_fragments_named(tmp_path, change, match):
     with pytest.raises(ValueError, match=match):
@@ -121,5 +128,81 @@ def test_fragment_without_a_column_is_named(tmp_path):
     old = tmp_path / "old.csv"  # the former layout: no comparison column
     pd.DataFrame([{"claim": "x", "source": "s", "paper": 1, "reproduced": 1, "tolerance": "0 absolute",
                    "verdict": "reproduced"}]).to_csv(old, index=False)
-    with pytest.raises(ValueError, match=r"old.csv.*lacks column\(s\) \['comparison'\]"):
+    with pytest.raises(ValueError, match=r"old.csv.*lacks column\(s\) \['spread', 'n_cases', 'comparison'\]"):
         read_claims([old])
+
+
+def test_claim_row_carries_spread_and_cases():
+    row = claim_row("x", "Table 2", 2.0, 2.1, 0.2, "absolute", spread=0.03, n_cases=40)
+    assert row["spread"] == 0.03 and row["n_cases"] == 40
+    assert math.isnan(claim_row("x", "s", 2.0, 2.1, 0.2, "absolute")["spread"])
+    with pytest.raises(ValueError, match="spread must be >= 0"):
+        claim_row("x", "s", 2.0, 2.1, 0.2, "absolute", spread=-1.0)
+
+
+def test_standard_error():
+    assert standard_error([1.0, 2.0, 3.0, 4.0]) == pytest.approx(np.std([1, 2, 3, 4], ddof=1) / 2)
+    assert standard_error([1.0, np.nan, 3.0]) == pytest.approx(1.0)  # NaN cases are not cases
+    assert math.isnan(standard_error([5.0]))
+
+
+RNG = np.random.default_rng(7)
+
+
+def test_paired_order_holds_reversed_and_tie():
+    a = 1.0 + 0.01 * RNG.standard_normal(30)
+    assert paired_order(a, a + 0.2).outcome == "holds"
+    assert paired_order(a + 0.2, a).outcome == "reversed"
+    # b - a is noise around zero: not significant
+    assert paired_order(a, a + 0.05 * RNG.standard_normal(30)).outcome == "tie"
+    c = paired_order(a, a + 0.2)
+    assert c.mean_difference == pytest.approx(0.2) and c.n == 30 and c.standard_error < 1e-12
+
+
+def test_paired_order_consistent_but_negligible_difference_is_a_tie():
+    # the unhit-sun case: every rotation's errors agree to 4 digits, b always slightly larger
+    a = 121.6 + RNG.standard_normal(5)
+    b = a + 1e-3 * (1.0 + 0.1 * RNG.random(5))
+    assert paired_order(a, b).outcome == "tie"  # significant, but far below the margin
+    assert paired_order(a, b, margin=0.0).outcome == "holds"  # without the margin it would be an ordering
+    # just above the margin is decided
+    assert paired_order([1.0, 1.0], [1.0 + 1.5 * TIE_MARGIN, 1.0 + 1.6 * TIE_MARGIN]).outcome == "holds"
+
+
+def test_paired_order_small_samples():
+    # a single pair: no t test, the margin decides
+    assert paired_order([1.0], [1.5]).outcome == "holds"
+    assert paired_order([1.0], [1.0 + 0.5 * TIE_MARGIN]).outcome == "tie"
+    # two pairs of opposite sign: not significant
+    assert paired_order([1.0, 1.0], [1.5, 0.6]).outcome == "tie"
+    assert paired_order([2.0, 2.0], [2.0, 2.0]).outcome == "tie"
+
+
+@pytest.mark.parametrize("a, b, match", [
+    ([1.0, 2.0], [1.0], "paired"), ([], [], "non-empty"), ([1.0, np.nan], [1.0, 2.0], "finite"),
+])
+def test_paired_order_bad_input(a, b, match):
+    with pytest.raises(ValueError, match=match):
+        paired_order(a, b)
+
+
+def test_ordering_claim_row_verdicts():
+    held = ordering_claim_row("c", "s", ["holds", "holds", "tie"])
+    assert held["verdict"] == "reproduced" and held["reproduced"] == 1.0 and held["n_cases"] == 3
+    assert held["note"].startswith("holds 2, reversed 0, tie 1")
+    mixed = ordering_claim_row("c", "s", ["holds", "reversed", "tie", "tie"], note="per scene")
+    assert mixed["verdict"] == "differs" and mixed["reproduced"] == 0.5 and mixed["spread"] == pytest.approx(0.5 / 2 ** 0.5)
+    assert mixed["note"].endswith("; per scene")
+    ties = ordering_claim_row("c", "s", ["tie"] * 4)
+    assert ties["verdict"] == "tie" and math.isnan(ties["reproduced"])
+    assert ordering_claim_row("c", "s", [])["verdict"] == "not evaluated"
+    with pytest.raises(ValueError, match="unknown outcome"):
+        ordering_claim_row("c", "s", ["holds", "maybe"])
+
+
+def test_tie_counts_in_the_summary_line(tmp_path):
+    p = tmp_path / "t.csv"
+    claims_frame([ordering_claim_row("c", "s", ["tie"]), claim_row("d", "s", 1.0, 1.0, 0.1, "absolute")]).to_csv(
+        p, index=False)
+    md = claims_markdown(read_claims([p]))
+    assert "2 claims: 1 reproduced, 0 differs, 1 tie, 0 not evaluated" in md
