@@ -7,7 +7,9 @@ here computes a GP: that is :mod:`gpcore`, driven by :mod:`gpstudy`.
 - :mod:`gpreport.paper_values`    the readers of ``reports/paper_values/*.csv``, one per file
 - :mod:`gpreport.claims`          the claims manifest: one row builder, verdicts, Markdown
 - :mod:`gpreport.spectral_tables` Figure 3: slopes of the Legendre coefficients, slope claims
-- :mod:`gpreport.learning_tables` Table 2, its per-scene form, eq 36, Table 3, Figure 5 summary, learning claims
+- :mod:`gpreport.learning_tables` Table 2, its per-scene form, eq 36, Table 3, Figure 5 summary
+- :mod:`gpreport.learning_claims` Sections 5.1-5.2 claims, with their spreads
+- :mod:`gpreport.figure5_ranking` the Figure 5 ranking judged per case over rotations
 - :mod:`gpreport.learning_plots`  eq 36, the Table 3 support rule, Figures 4 and 5
 - :mod:`gpreport.sh_tables`       Figure 6, sample counts, reference error, Section 5.3 claims
 """

@@ -30,8 +30,12 @@ Table 3 (:func:`recommend`), the rule written down:
   Noise ratio = mean over N, datasets and both criteria of the best noise
   ratio at that support.
 
-Claims (:func:`learning_claims`): our values against the paper's, read by
-:mod:`gpreport.paper_values`, with the tolerances defined below.
+Criteria: the paper's two (:data:`PAPER_CRITERIA`) make Table 3 and eq 36;
+a variant criterion of ours in the records (``rmse_clamped``) gets its own
+Table 2 rows beside them. Each Table 2 mean carries its standard error and
+the spread of its per-scene means (:func:`summarise`).
+
+The claims built from these tables: :mod:`gpreport.learning_claims`.
 """
 
 from __future__ import annotations
@@ -45,7 +49,8 @@ import pandas as pd
 from gpcore.kernels import KERNEL_NAMES
 from gpstudy.learning import check_records, parameter_flags
 
-from .claims import claim_row, claims_frame
+from .claims import standard_error
+from .figure5_ranking import metrics_present
 
 __all__ = [
     "read_learning_results",
@@ -55,13 +60,13 @@ __all__ = [
     "table2_latex",
     "per_scene",
     "fit_power_law",
+    "power_law_standard_errors",
     "eq36_fits",
     "support_penalties",
     "recommend",
+    "read_reconstruction_rows",
     "reconstruction_summary",
     "ranking",
-    "holds_ranking",
-    "learning_claims",
 ]
 
 _KERNEL_ORDER = {k: i for i, k in enumerate(KERNEL_NAMES)}
@@ -78,13 +83,7 @@ def read_learning_results(paths) -> pd.DataFrame:
     """
     rows = []
     for path in paths:
-        try:
-            obj = json.loads(Path(path).read_text())
-        except (OSError, ValueError) as exc:
-            raise ValueError(f"{path}: not a readable learning result ({exc})") from None
-        if not isinstance(obj, dict) or "records" not in obj:
-            raise ValueError(f"{path}: not a learning result (no 'records')")
-        for rec in check_records(obj["records"], str(path)):
+        for rec in check_records(_read_result(path, "records", "learning result"), str(path)):
             p = rec["param"]
             fv, fn = parameter_flags(rec)
             rows.append({
@@ -111,27 +110,63 @@ def read_learning_results(paths) -> pd.DataFrame:
     return df.sort_values(key, key=_order).reset_index(drop=True)
 
 
+def _read_result(path, key: str, what: str) -> list:
+    """The ``key`` list of the JSON result file ``path``; unreadable or without it: a ``ValueError`` naming it."""
+    try:
+        obj = json.loads(Path(path).read_text())
+    except (OSError, ValueError) as exc:
+        raise ValueError(f"{path}: not a readable {what} ({exc})") from None
+    if not isinstance(obj, dict) or not isinstance(obj.get(key), list):
+        raise ValueError(f"{path}: not a {what} (no '{key}' list)")
+    return obj[key]
+
+
 def _order(col):
     return col.map(_KERNEL_ORDER) if col.name == "kernel" else col
 
 
 # ------------------------------------------------------------------ Table 2
-def _stats(values: pd.Series) -> tuple:
-    v = values.to_numpy(dtype=float)
-    if v.size == 0:
-        return np.nan, np.nan
-    return float(v.mean()), float(v.std(ddof=1)) if v.size > 1 else np.nan
+#: the paper's two criteria; Table 3 and eq 36 use these only, other criteria (our variants) are shown beside
+PAPER_CRITERIA = ("mle", "rmse")
+#: the spread columns :func:`summarise` gives for each parameter column (``value``, ``noise_ratio``)
+SPREAD_STATS = ("mean", "std", "se", "scene_std", "scene_min", "scene_max", "scenes")
+
+
+def criteria_order(present) -> list:
+    """The criteria ``present``, the paper's first (:data:`PAPER_CRITERIA`), then ours in name order."""
+    present = set(present)
+    return [c for c in PAPER_CRITERIA if c in present] + sorted(present - set(PAPER_CRITERIA))
+
+
+def _spread(g: pd.DataFrame, col: str, flag: str) -> dict:
+    """Statistics of ``col`` over the datasets of ``g`` not ``flag``-ged for it, keyed ``<col>_<stat>``.
+
+    ``mean``, ``std`` (ddof 1) and ``se`` (standard error, ``std / sqrt(used)``)
+    over the datasets; ``scene_std``, ``scene_min``, ``scene_max`` over the
+    per-scene means of those datasets, ``scenes`` their number (the spread
+    over scenes, which the rotations' standard error does not show).
+    """
+    used = g.loc[~g[flag], ["scene", col]]
+    v = used[col].to_numpy(dtype=float)
+    by_scene = used.groupby("scene")[col].mean().to_numpy(dtype=float)
+    stats = {"mean": float(v.mean()) if v.size else np.nan,
+             "std": float(v.std(ddof=1)) if v.size > 1 else np.nan, "se": standard_error(v),
+             "scene_std": float(by_scene.std(ddof=1)) if by_scene.size > 1 else np.nan,
+             "scene_min": float(by_scene.min()) if by_scene.size else np.nan,
+             "scene_max": float(by_scene.max()) if by_scene.size else np.nan, "scenes": int(by_scene.size)}
+    return {f"{col}_{k}": stats[k] for k in SPREAD_STATS}
 
 
 def summarise(df: pd.DataFrame, by=("kernel", "n", "criterion")) -> pd.DataFrame:
-    """Mean and standard deviation of each learned parameter over the datasets not flagged for it."""
+    """Mean, spread and flag counts of each learned parameter over the datasets not flagged for it.
+
+    The spread columns are those of :func:`_spread` for ``value`` and ``noise_ratio``.
+    """
     rows = []
     for key, g in df.groupby(list(by), sort=False):
-        vm, vs = _stats(g.loc[~g["flagged_value"], "value"])
-        nm, ns = _stats(g.loc[~g["flagged_noise_ratio"], "noise_ratio"])
         rows.append({
             **dict(zip(by, key)), "param": g["param"].iloc[0],
-            "value_mean": vm, "value_std": vs, "noise_ratio_mean": nm, "noise_ratio_std": ns,
+            **_spread(g, "value", "flagged_value"), **_spread(g, "noise_ratio", "flagged_noise_ratio"),
             "datasets": len(g), "flagged_value": int(g["flagged_value"].sum()),
             "flagged_noise_ratio": int(g["flagged_noise_ratio"].sum()), "flagged": int(g["flagged"].sum()),
             "at_lower_param": int(g["at_lower_param"].sum()), "at_upper_param": int(g["at_upper_param"].sum()),
@@ -151,11 +186,13 @@ def table2(df: pd.DataFrame, paper: pd.DataFrame) -> pd.DataFrame:
     return out.sort_values(["kernel", "n", "criterion"], key=_order).reset_index(drop=True)
 
 
-def _cell(mean, std, paper, flagged, total, digits=2):
+def _cell(mean, std, se, paper, flagged, total, digits=2):
+    """``mean ± std [standard error] (paper)``, the parts that exist."""
     if flagged == total:
         ours = "all flagged"
     else:
         ours = f"{mean:.{digits}f}" + ("" if not np.isfinite(std) else f" ± {std:.{digits}f}")
+        ours += "" if not np.isfinite(se) else f" [{se:.{digits}f}]"
     if paper is not None and np.isfinite(paper):
         ours += f" ({paper:.{digits}f})"
     return ours
@@ -170,8 +207,9 @@ def _wide(t: pd.DataFrame, keys=("kernel", "n")) -> list:
             fv, fn, tot = int(row["flagged_value"]), int(row["flagged_noise_ratio"]), int(row["datasets"])
             prefix = "" if fv == tot else f"{_SYMBOL.get(row['param'], row['param'])} = "
             cells[row["criterion"]] = (
-                prefix + _cell(row["value_mean"], row["value_std"], row.get("paper_value"), fv, tot),
-                _cell(row["noise_ratio_mean"], row["noise_ratio_std"], row.get("paper_noise_ratio"), fn, tot),
+                prefix + _cell(row["value_mean"], row["value_std"], row["value_se"], row.get("paper_value"), fv, tot),
+                _cell(row["noise_ratio_mean"], row["noise_ratio_std"], row["noise_ratio_se"],
+                      row.get("paper_noise_ratio"), fn, tot),
                 f"{fv}, {fn} / {tot}",
             )
         rows.append((*[str(x) for x in key], cells))
@@ -179,14 +217,19 @@ def _wide(t: pd.DataFrame, keys=("kernel", "n")) -> list:
 
 
 def table2_markdown(t: pd.DataFrame, title="Table 2", keys=("kernel", "n")) -> str:
-    """The paper's layout: rows kernel x N (x scene); MLE and RMSE columns; ``ours ± std (paper)``."""
-    crits = [c for c in ("mle", "rmse") if c in set(t["criterion"])]
+    """The paper's layout: rows kernel x N (x scene); a column group per criterion; ``ours ± std [se] (paper)``.
+
+    The criteria are the paper's MLE and RMSE, then any variant of ours (e.g.
+    ``rmse_clamped``), which has no paper value.
+    """
+    crits = criteria_order(t["criterion"])
     head = ["N" if k == "n" else k for k in keys]
     for c in crits:
         head += [f"{c.upper()} hyperparameter", f"{c.upper()} σ'n", f"{c.upper()} flagged"]
     lines = [f"# {title}: learned hyperparameters, ours (paper)", "",
-             "Mean ± standard deviation of each parameter over the datasets for which it is not flagged "
-             "(on a search bound, objective flat along it, white-noise MLE or unconverged); `flagged` "
+             "Mean ± standard deviation [standard error of the mean] of each parameter over the datasets "
+             "for which it is not flagged (on a search bound, objective flat along it, white-noise MLE or "
+             "unconverged); the spread of the per-scene means is in `reports/table2.csv`; `flagged` "
              "counts the others as `hyperparameter, noise ratio / datasets` (which bound: "
              "`reports/table2.csv`). The paper's value is in parentheses.", "",
              "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
@@ -200,7 +243,7 @@ def table2_markdown(t: pd.DataFrame, title="Table 2", keys=("kernel", "n")) -> s
 
 def table2_latex(t: pd.DataFrame) -> str:
     """Table 2 as a LaTeX ``tabular`` (booktabs), same cells as :func:`table2_markdown`."""
-    crits = [c for c in ("mle", "rmse") if c in set(t["criterion"])]
+    crits = criteria_order(t["criterion"])
     cols = "ll" + "lll" * len(crits)
     out = [r"\begin{tabular}{" + cols + "}", r"\toprule",
            " & ".join(["", ""] + [r"\multicolumn{3}{c}{" + c.upper() + "}" for c in crits]) + r" \\",
@@ -223,15 +266,37 @@ def per_scene(df: pd.DataFrame) -> pd.DataFrame:
 
 
 # ------------------------------------------------------------------ eq 36
-def fit_power_law(n, ls) -> tuple[float, float]:
-    """Least squares of ``ln ls = a ln N + b`` (eq 36): returns ``(a, b)``; needs two distinct N."""
+def _log_points(n, ls) -> tuple[np.ndarray, np.ndarray]:
+    """``(ln N, ln ls)`` of the finite positive points; two distinct N or a ``ValueError``."""
     n = np.asarray(n, dtype=float)
     ls = np.asarray(ls, dtype=float)
     ok = np.isfinite(n) & np.isfinite(ls) & (n > 0) & (ls > 0)
     if len(np.unique(n[ok])) < 2:
         raise ValueError("eq 36 fit needs finite positive ls at two or more distinct N")
-    a, b = np.polyfit(np.log(n[ok]), np.log(ls[ok]), 1)
+    return np.log(n[ok]), np.log(ls[ok])
+
+
+def fit_power_law(n, ls) -> tuple[float, float]:
+    """Least squares of ``ln ls = a ln N + b`` (eq 36): returns ``(a, b)``; needs two distinct N."""
+    a, b = np.polyfit(*_log_points(n, ls), 1)
     return float(a), float(b)
+
+
+def power_law_standard_errors(n, ls) -> tuple[float, float]:
+    """Standard errors of the eq 36 least-squares ``(a, b)`` from the residual scatter of the points.
+
+    With ``x = ln N``, ``y = ln ls`` over ``m`` points, residual variance
+    ``s^2 = sum (y - a x - b)^2 / (m - 2)`` and ``Sxx = sum (x - mean x)^2``:
+    ``se(a) = s / sqrt(Sxx)``, ``se(b) = s sqrt(1/m + mean(x)^2 / Sxx)``
+    (ordinary least squares). NaN for fewer than three points.
+    """
+    x, y = _log_points(n, ls)
+    if x.size < 3:
+        return np.nan, np.nan
+    a, b = np.polyfit(x, y, 1)
+    s2 = float(np.sum((y - a * x - b) ** 2)) / (x.size - 2)
+    sxx = float(np.sum((x - x.mean()) ** 2))
+    return float(np.sqrt(s2 / sxx)), float(np.sqrt(s2 * (1.0 / x.size + x.mean() ** 2 / sxx)))
 
 
 def eq36_fits(t2: pd.DataFrame, paper: pd.DataFrame, published: tuple) -> pd.DataFrame:
@@ -242,7 +307,7 @@ def eq36_fits(t2: pd.DataFrame, paper: pd.DataFrame, published: tuple) -> pd.Dat
     rows = []
     for source, frame, col in (("ours", t2, "value_mean"), ("paper Table 2", paper, "value")):
         ks = frame[frame["kernel"] == "ks"]
-        for which, crits in (("both", ("mle", "rmse")), ("mle", ("mle",)), ("rmse", ("rmse",))):
+        for which, crits in (("both", PAPER_CRITERIA), ("mle", ("mle",)), ("rmse", ("rmse",))):
             sel = ks[ks["criterion"].isin(crits)]
             try:
                 a, b = fit_power_law(sel["n"], sel[col])
@@ -269,7 +334,7 @@ def support_penalties(profile: dict, df: pd.DataFrame, kernel: str) -> pd.DataFr
     learned = df[(df["kernel"] == kernel) & (df["n"] == n)].set_index(["scene", "r", "criterion"])
     for d, (scene, r) in enumerate(zip(profile["scenes"], profile["rs"])):
         opt = {}
-        for c in ("mle", "rmse"):
+        for c in PAPER_CRITERIA:
             key = (str(scene), int(r), c)
             if key in learned.index and learned.loc[key, "objective_valid"]:
                 opt[c] = learned.loc[key, "objective"]
@@ -302,29 +367,32 @@ def recommend(df: pd.DataFrame, t2: pd.DataFrame, eq36: tuple, penalties: dict, 
     """Table 3 by the rule of the module docstring.
 
     ``penalties``: kernel -> :func:`support_penalties` frame (all N) for kp0/kp1.
+    Only the paper's criteria (:data:`PAPER_CRITERIA`) enter, whatever else ``df`` holds.
     Returns ``(table, recommended, medians)``: the table rows, the values per
     kernel and N used downstream (``{kernel: {param, noise_ratio, value_by_n}}``)
-    and the median penalties per (kernel, N, support).
+    and the median penalties per (kernel, N, support). A table row carries the
+    standard error of each mean value and the number of values averaged
+    (``value_se``, ``value_cases``, ``noise_ratio_se``, ``noise_ratio_cases``;
+    NaN for a value that is no mean: the eq 36 ``ls``, a chosen support).
     """
     rows, rec, meds = [], {}, []
+    df = df[df["criterion"].isin(PAPER_CRITERIA)]
     for k in [k for k in KERNEL_NAMES if k in set(df["kernel"])]:
         mine = df[df["kernel"] == k]
         param = mine["param"].iloc[0]
-        values = mine.loc[~mine["flagged_value"], "value"]
-        ratios = mine.loc[~mine["flagged_noise_ratio"], "noise_ratio"]
+        averaged = mine.loc[~mine["flagged_value"], "value"].to_numpy(dtype=float)
+        ratios = mine.loc[~mine["flagged_noise_ratio"], "noise_ratio"].to_numpy(dtype=float)
         note = ""
         if k == "kgd":
-            value = float(values.mean()) if len(values) else np.nan
-            nr = float(ratios.mean()) if len(ratios) else np.nan
-            if not np.isfinite(value):
+            if not averaged.size:
                 raise ValueError("Table 3: every learned kgd s_g is flagged")
+            value = float(averaged.mean())
             by_n = {int(n): value for n in ns}
             rule = "mean learned s_g and noise ratio over all N, datasets and both criteria"
         elif k == "ks":
             a, b = eq36
             by_n = {int(n): float(np.exp(a * np.log(n) + b)) for n in ns}
-            value = np.nan
-            nr = float(ratios.mean()) if len(ratios) else np.nan
+            value, averaged = np.nan, np.array([])
             rule = f"ls = f_g(N) = exp({a:.3f} ln N + {b:.3f}) (our eq 36 fit); mean learned noise ratio"
         else:
             pen = penalties.get(k)
@@ -334,153 +402,70 @@ def recommend(df: pd.DataFrame, t2: pd.DataFrame, eq36: tuple, penalties: dict, 
             med.insert(0, "kernel", k)
             meds.append(med)
             at = pen[np.isclose(pen["support"], value)]
-            nr = float(np.nanmean(np.r_[at.loc[at["ll_penalty"].notna(), "mle_noise_ratio"],
-                                        at.loc[at["rmse_penalty"].notna(), "rmse_noise_ratio"]]))
-            by_n = {int(n): value for n in ns}
+            ratios = np.r_[at.loc[at["ll_penalty"].notna(), "mle_noise_ratio"],
+                           at.loc[at["rmse_penalty"].notna(), "rmse_noise_ratio"]].astype(float)
+            averaged, by_n = np.array([]), {int(n): value for n in ns}
             rule = (f"smallest support with median RMSE penalty <= {rmse_tol:g} and median likelihood "
                     f"penalty <= {ll_tol:g} nats/sample at every N (per N: "
                     + ", ".join(f"{n}: {s:g}" for n, s in sorted(per_n.items())) + ")")
             if unmet:
                 note = f"tolerances not met at N = {unmet}: largest candidate used"
-        if not np.isfinite(nr):
+        ratios = ratios[np.isfinite(ratios)]
+        if not ratios.size:
             raise ValueError(f"Table 3: no unflagged learned values for {k}")
+        nr = float(ratios.mean())
         rec[k] = {"param": param, "noise_ratio": nr, "value_by_n": by_n}
-        rows.append({"kernel": k, "param": param, "value": value, "noise_ratio": nr, "rule": rule, "note": note})
+        rows.append({"kernel": k, "param": param, "value": value, "noise_ratio": nr, "rule": rule, "note": note,
+                     "value_se": standard_error(averaged), "value_cases": averaged.size or np.nan,
+                     "noise_ratio_se": standard_error(ratios), "noise_ratio_cases": ratios.size})
     medians = pd.concat(meds, ignore_index=True) if meds else pd.DataFrame()
     return pd.DataFrame(rows), rec, medians
 
 
 # ------------------------------------------------------------------ Figure 5 table
+def read_reconstruction_rows(paths) -> pd.DataFrame:
+    """The ``rows`` of the reconstruction result files (``results/regression/{kernel}/N{n}.json``), one frame.
+
+    One row per (kernel, N, scene, rotation), with every metric the files
+    carry; a file unreadable or without a ``rows`` list is a ``ValueError`` naming it.
+    """
+    frames = [pd.DataFrame(_read_result(path, "rows", "reconstruction result")) for path in paths]
+    if not frames:
+        raise ValueError("no reconstruction result files given")
+    return pd.concat(frames, ignore_index=True)
+
+
 def reconstruction_summary(rows: pd.DataFrame) -> pd.DataFrame:
-    """Mean (and std) over rotations of the reconstruction RMSE per (kernel, N, scene)."""
+    """Mean (and std) over rotations of the reconstruction errors per (kernel, N, scene).
+
+    ``rmse`` (the paper's literal RMSE) and ``rmse_sa`` always; each variant
+    metric of :data:`~gpreport.figure5_ranking.RANKING_METRICS` the rows carry
+    (``rmse_clamped``, ``rmse_log``) likewise, with its ``<metric>_std``. The
+    rank is by the mean ``rmse``.
+    """
     need = {"kernel", "n", "scene", "r", "rmse", "rmse_sa"}
     missing = need - set(rows.columns)
     if missing:
         raise ValueError(f"reconstruction rows lack column(s) {sorted(missing)}")
-    bad = ~np.isfinite(rows[["rmse", "rmse_sa"]].to_numpy(dtype=float)).all(axis=1)
+    metrics = ["rmse", "rmse_sa"] + [m for m in metrics_present(rows) if m != "rmse"]
+    bad = ~np.isfinite(rows[metrics].to_numpy(dtype=float)).all(axis=1)
     if bad.any():
         r = rows[bad].iloc[0]
         raise ValueError(f"non-finite reconstruction RMSE for ({r['kernel']}, {r['n']}, {r['scene']}, {r['r']})")
     g = rows.groupby(["n", "scene", "kernel"])
+    extra = {f"{m}{s}": (m, f) for m in metrics[2:] for s, f in (("", "mean"), ("_std", "std"))}
     out = g.agg(rmse=("rmse", "mean"), rmse_std=("rmse", "std"), rmse_sa=("rmse_sa", "mean"),
-                rotations=("r", "count")).reset_index()
+                rotations=("r", "count"), **extra).reset_index()
     out["rank"] = out.groupby(["n", "scene"])["rmse"].rank(method="min").astype(int)
     return out.sort_values(["n", "scene", "kernel"], key=_order).reset_index(drop=True)
 
 
 def ranking(summary: pd.DataFrame, n: int, scene: str) -> list:
-    """Kernels from best (lowest mean RMSE) to worst for one (N, scene)."""
+    """Kernels from best (lowest mean RMSE) to worst for one (N, scene); a display, not the claim.
+
+    The claim judges the ordering rotation by rotation: :mod:`gpreport.figure5_ranking`.
+    """
     sel = summary[(summary["n"] == n) & (summary["scene"] == scene)].sort_values("rmse")
     if sel.empty:
         raise ValueError(f"no reconstruction results for scene {scene!r} at N = {n}")
     return list(sel["kernel"])
-
-
-# ------------------------------------------------------------------ claims
-# Our tolerances (the paper gives none), all absolute in the unit of the value.
-# A relative part of 25 %: our scenes and samples are not the paper's, so we ask
-# only for agreement to about a quarter. A floor tied to the paper's printed
-# precision, so that a small printed value is not judged to its rounding:
-# Table 2 prints two decimals (floor 0.02); Table 3 prints one (supports and s_g
-# within 0.1, noise ratios at least 0.05).
-TABLE2_RELATIVE, TABLE2_FLOOR = 0.25, 0.02
-TABLE3_VALUE_TOLERANCE = 0.1
-TABLE3_NOISE_RELATIVE, TABLE3_NOISE_FLOOR = 0.25, 0.05
-# Eq 36: a within 0.1; b within 0.75, since b shifts by -mean(ln N) = -7.25 (the
-# paper's N = 500..4000) times any change of a.
-EQ36_TOLERANCE = {"a": 0.1, "b": 0.75}
-
-
-def _floored(paper: float, relative: float, floor: float) -> float:
-    """The absolute tolerance ``max(relative |paper|, floor)``."""
-    return max(relative * abs(paper), floor)
-
-
-def _table2_claims(t2: pd.DataFrame) -> list:
-    """One claim per Table 2 cell the paper gives: our mean of the unflagged datasets."""
-    rows = []
-    for _, r in t2.iterrows():
-        for name, ours, paper, flagged in ((r["param"], r["value_mean"], r.get("paper_value"), "flagged_value"),
-                                           ("noise_ratio", r["noise_ratio_mean"], r.get("paper_noise_ratio"),
-                                            "flagged_noise_ratio")):
-            if paper is None or not np.isfinite(paper):
-                continue
-            used = int(r["datasets"]) - int(r[flagged])
-            rows.append(claim_row(f"table2.{r['kernel']}.N{int(r['n'])}.{r['criterion']}.{name}", "Table 2", paper,
-                                  ours, _floored(paper, TABLE2_RELATIVE, TABLE2_FLOOR), "absolute",
-                                  f"mean of {used} unflagged of {int(r['datasets'])} datasets; "
-                                  f"tolerance max({TABLE2_RELATIVE:.0%} of paper, {TABLE2_FLOOR:g})"))
-    return rows
-
-
-def _table3_claims(t3: pd.DataFrame, paper_t3: pd.DataFrame) -> list:
-    """Table 3: each kernel's recommended value (where the paper gives one) and noise ratio."""
-    rows, ours = [], t3.set_index("kernel")
-    for _, r in paper_t3.iterrows():
-        k = r["kernel"]
-        if k not in ours.index:
-            continue
-        if np.isfinite(r["value"]):
-            rows.append(claim_row(f"table3.{k}.{r['param']}", "Table 3", r["value"], ours.loc[k, "value"],
-                                  TABLE3_VALUE_TOLERANCE, "absolute", ours.loc[k, "rule"]))
-        tol = _floored(r["noise_ratio"], TABLE3_NOISE_RELATIVE, TABLE3_NOISE_FLOOR)
-        rows.append(claim_row(f"table3.{k}.noise_ratio", "Table 3", r["noise_ratio"], ours.loc[k, "noise_ratio"],
-                              tol, "absolute", f"tolerance max({TABLE3_NOISE_RELATIVE:.0%} of paper, "
-                                               f"{TABLE3_NOISE_FLOOR:g})"))
-    return rows
-
-
-def _eq36_claims(eq36: tuple, paper_eq36: tuple) -> list:
-    notes = {"a": "least squares ln ls = a ln N + b, Table 2 ks means, both criteria",
-             "b": "b shifts by -7.25 x any change of a"}
-    return [claim_row(f"eq36.{c}", "eq 36", paper, ours, EQ36_TOLERANCE[c], "absolute", notes[c])
-            for c, paper, ours in zip("ab", paper_eq36, eq36)]
-
-
-def _stability_claim(t2: pd.DataFrame, stable: pd.Series) -> list:
-    """Section 5.1: the Table 2 cell of ``stable.kernel`` farthest from ``stable.value`` within ``plus_minus``."""
-    cells = t2[t2["kernel"] == stable["kernel"]]
-    if not (len(cells) and cells["value_mean"].notna().any()):
-        return []
-    worst = cells.loc[(cells["value_mean"] - stable["value"]).abs().idxmax()]
-    return [claim_row(f"{stable['param']}_near_{stable['value']:g}", stable["source"], stable["value"],
-                      worst["value_mean"], stable["plus_minus"], "absolute",
-                      f"{stable['kernel']} cell farthest from {stable['value']:g} (N = {int(worst['n'])}, "
-                      f"{worst['criterion']}); cells span {cells['value_mean'].min():.3f}-"
-                      f"{cells['value_mean'].max():.3f}; tolerance: the paper's ± {stable['plus_minus']:g}")]
-
-
-def holds_ranking(order: list, paper_ranking: pd.DataFrame) -> bool:
-    """Whether kernels ``order``-ed best to worst put the paper's ``best`` kernels first and ``worst`` last."""
-    best = set(paper_ranking.loc[paper_ranking["place"] == "best", "kernel"])
-    worst = set(paper_ranking.loc[paper_ranking["place"] == "worst", "kernel"])
-    return set(order[: len(best)]) == best and set(order[len(order) - len(worst):]) == worst
-
-
-def _ranking_claim(recon: pd.DataFrame, scene: str, n: int, paper_ranking: pd.DataFrame) -> list:
-    """Figure 5: 1 when the paper's ranking holds for ``(scene, n)``, else 0; the other cases in the note."""
-    if not len(recon):
-        return []
-    order = ranking(recon, n, scene)
-    cases = recon[["n", "scene"]].drop_duplicates().itertuples(index=False)
-    held = [holds_ranking(ranking(recon, nn, sc), paper_ranking) for nn, sc in cases]
-    return [claim_row("figure5.ranking", paper_ranking["source"].iloc[0], 1.0,
-                      float(holds_ranking(order, paper_ranking)), 0.0, "absolute",
-                      f"{scene}, N = {n}: " + " < ".join(order) + f" (RMSE); the paper's ordering holds in "
-                      f"{sum(held)} of {len(held)} (scene, N) cases")]
-
-
-def learning_claims(t2: pd.DataFrame, t3: pd.DataFrame, eq36: tuple, recon: pd.DataFrame, scene: str, n: int,
-                    *, paper_table3: pd.DataFrame, paper_eq36: tuple, paper_stability: pd.Series,
-                    paper_ranking: pd.DataFrame) -> pd.DataFrame:
-    """Claims of Sections 5.1-5.2: Table 2 cells, Table 3, eq 36, the stable ``s_g``, the Figure 5 ranking.
-
-    Ours: ``t2`` (:func:`table2`, with the paper's Table 2 merged in), ``t3``
-    (:func:`recommend`), our eq 36 fit ``(a, b)``, ``recon``
-    (:func:`reconstruction_summary`) and the Figure 5 case ``(scene, n)``.
-    The paper's: the readers of :mod:`gpreport.paper_values` (``table3``,
-    ``eq36``, ``sg_stability``, ``figure5``). Tolerances: the constants above.
-    """
-    rows = (_table2_claims(t2) + _table3_claims(t3, paper_table3) + _eq36_claims(eq36, paper_eq36)
-            + _stability_claim(t2, paper_stability) + _ranking_claim(recon, scene, n, paper_ranking))
-    return claims_frame(rows)

@@ -8,10 +8,10 @@ import pytest
 
 from gpreport import paper_values
 from gpreport.claims import CLAIM_COLUMNS
+from gpreport.learning_claims import learning_claims
 from gpreport.learning_tables import (
     eq36_fits,
     fit_power_law,
-    learning_claims,
     ranking,
     read_learning_results,
     recommend,
@@ -57,7 +57,8 @@ def test_summary_leaves_flagged_datasets_out_and_counts_them(tmp_path):
     t = table2(df, PAPER)
     assert t.iloc[0]["paper_value"] == 0.26
     md = table2_markdown(t)
-    assert "l_s = 0.30 ± 0.14 (0.26)" in md and "| 1, 0 / 3 |" in md
+    assert s["value_se"] == pytest.approx(np.std([0.2, 0.4], ddof=1) / np.sqrt(2))  # = 0.1
+    assert "l_s = 0.30 ± 0.14 [0.10] (0.26)" in md and "| 1, 0 / 3 |" in md
     assert r"$\pm$" in table2_latex(t)
     all_flagged = read_learning_results([_write(tmp_path, "f.json", [_rec(flagged=True)])])
     assert "all flagged (0.26)" in table2_markdown(table2(all_flagged, PAPER))
@@ -154,18 +155,36 @@ def test_table3_rule_picks_the_smallest_support_within_tolerance(tmp_path):
     assert row["value"] == 0.8 and "not met" in row["note"]
 
 
+def _t2_cell(kernel="kgd", n=4000, criterion="mle", value=1.45, paper=np.nan, se=0.01, **kw):
+    """A hand-made Table 2 row (the columns of ``table2``) with every spread column."""
+    cell = {"kernel": kernel, "n": n, "criterion": criterion, "param": "sg" if kernel == "kgd" else "ls",
+            "datasets": 40, "flagged_value": 0, "flagged_noise_ratio": 2, "paper_value": paper,
+            "paper_noise_ratio": 0.08 if np.isfinite(paper) else np.nan}
+    for col, mean in (("value", value), ("noise_ratio", 0.1)):
+        cell.update({f"{col}_mean": mean, f"{col}_std": 0.05, f"{col}_se": se, f"{col}_scene_std": 0.02,
+                     f"{col}_scene_min": mean - 0.03, f"{col}_scene_max": mean + 0.03, f"{col}_scenes": 4})
+    cell.update(kw)
+    return cell
+
+
+def _t3_row(kernel, param, value, noise_ratio=0.2, value_cases=np.nan):
+    """A hand-made Table 3 row (the columns of ``recommend``)."""
+    return {"kernel": kernel, "param": param, "value": value, "noise_ratio": noise_ratio, "rule": "r", "note": "",
+            "value_se": 0.01 if np.isfinite(value_cases) else np.nan, "value_cases": value_cases,
+            "noise_ratio_se": 0.02, "noise_ratio_cases": 80}
+
+
 def test_reconstruction_ranking_and_claims():
     rows = pd.DataFrame([{"kernel": k, "n": 4000, "scene": "arch", "r": r, "rmse": e + 0.01 * r, "rmse_sa": e}
                          for k, e in (("ks", 3.0), ("kp0", 1.0), ("kp1", 2.0), ("kgd", 1.1)) for r in range(2)])
     summary = reconstruction_summary(rows)
     assert ranking(summary, 4000, "arch") == ["kp0", "kgd", "kp1", "ks"]
-    t2 = pd.DataFrame([{"kernel": "kgd", "n": 4000, "criterion": c, "param": "sg", "value_mean": v,
-                        "noise_ratio_mean": 0.1, "datasets": 40, "flagged_value": 0, "flagged_noise_ratio": 2,
-                        "paper_value": p,
-                        "paper_noise_ratio": 0.08} for c, v, p in (("mle", 1.45, 1.38), ("rmse", 1.7, 1.51))])
-    t3 = pd.DataFrame([{"kernel": "kgd", "param": "sg", "value": 1.55, "noise_ratio": 0.1, "rule": "r", "note": ""}])
+    assert "rmse_clamped" not in summary.columns  # only the metrics the rows carry
+    t2 = pd.DataFrame([_t2_cell(criterion=c, value=v, paper=p) for c, v, p in (("mle", 1.45, 1.38),
+                                                                                 ("rmse", 1.7, 1.51))])
+    t3 = pd.DataFrame([_t3_row("kgd", "sg", 1.55, 0.1, value_cases=160)])
     paper3 = pd.DataFrame([{"kernel": "kgd", "param": "sg", "value": 1.5, "noise_ratio": 0.1}])
-    c = learning_claims(t2, t3, (-0.5, 1.0), summary, "arch", 4000, paper_table3=paper3,
+    c = learning_claims(t2, t3, (-0.5, 1.0), rows, "arch", 4000, paper_table3=paper3,
                         paper_eq36=paper_values.eq36(), paper_stability=paper_values.sg_stability(),
                         paper_ranking=paper_values.figure5())
     assert list(c.columns) == CLAIM_COLUMNS + ["note"] and set(c["comparison"]) == {"absolute"}
@@ -174,8 +193,14 @@ def test_reconstruction_ranking_and_claims():
     assert c.loc["table3.kgd.sg", "verdict"] == "reproduced"
     assert c.loc["sg_near_1.5", "reproduced"] == pytest.approx(1.7) and c.loc["sg_near_1.5", "verdict"] == "differs"
     assert c.loc["eq36.a", "verdict"] == "reproduced" and c.loc["eq36.b", "verdict"] == "reproduced"
-    assert c.loc["figure5.ranking", "verdict"] == "reproduced"
+    assert c.loc["figure5.ranking.rmse", "verdict"] == "reproduced"  # both rotations hold every pair
+    assert c.loc["figure5.ranking.rmse.arch", "verdict"] == "reproduced"
     assert c.loc["table2.kgd.N4000.mle.sg", "reproduced"] == 1.45  # full precision, not rounded
+    assert c.loc["table2.kgd.N4000.mle.sg", "spread"] == 0.01 and c.loc["table2.kgd.N4000.mle.sg", "n_cases"] == 40
+    assert c.loc["table2.kgd.N4000.mle.noise_ratio", "n_cases"] == 38  # 2 of 40 flagged for the noise ratio
+    assert c.loc["sg_near_1.5", "spread"] == 0.01 and c.loc["sg_near_1.5", "n_cases"] == 40
+    assert c.loc["table3.kgd.sg", "spread"] == 0.01 and c.loc["table3.kgd.sg", "n_cases"] == 160
+    assert np.isnan(c.loc["eq36.a", "spread"])  # no ks cells: no fit to take a standard error of
     bad = rows.copy()
     bad.loc[0, "rmse"] = np.inf
     with pytest.raises(ValueError, match="non-finite reconstruction RMSE"):
@@ -213,16 +238,13 @@ def _claims_with(tmp_path, **changed):
     """Learning claims of a small case, with paper values read from the repository or the ``changed`` copies."""
     rows = pd.DataFrame([{"kernel": k, "n": 1000, "scene": "arch", "r": 0, "rmse": e, "rmse_sa": e}
                          for k, e in (("ks", 3.0), ("kp0", 1.0), ("kp1", 2.0), ("kgd", 1.1))])
-    t2 = pd.DataFrame([{"kernel": "kgd", "n": 1000, "criterion": "mle", "param": "sg", "value_mean": 1.45,
-                        "noise_ratio_mean": 0.1, "datasets": 4, "flagged_value": 0, "flagged_noise_ratio": 0,
-                        "paper_value": np.nan, "paper_noise_ratio": np.nan}])
-    t3 = pd.DataFrame([{"kernel": k, "param": p, "value": v, "noise_ratio": 0.2, "rule": "r", "note": ""}
-                       for k, p, v in (("ks", "ls", np.nan), ("kp0", "ls", 0.5), ("kp1", "ls", 0.5),
-                                       ("kgd", "sg", 1.5))])
+    t2 = pd.DataFrame([_t2_cell(n=1000)])
+    t3 = pd.DataFrame([_t3_row(k, p, v) for k, p, v in (("ks", "ls", np.nan), ("kp0", "ls", 0.5),
+                                                         ("kp1", "ls", 0.5), ("kgd", "sg", 1.5))])
     readers = {"table3": paper_values.table3, "eq36": paper_values.eq36, "sg_stability": paper_values.sg_stability,
                "figure5": paper_values.figure5}
     paper = {name: read(changed[name]) if name in changed else read() for name, read in readers.items()}
-    claims = learning_claims(t2, t3, (-0.5, 1.0), reconstruction_summary(rows), "arch", 1000,
+    claims = learning_claims(t2, t3, (-0.5, 1.0), rows, "arch", 1000,
                              paper_table3=paper["table3"], paper_eq36=paper["eq36"],
                              paper_stability=paper["sg_stability"], paper_ranking=paper["figure5"])
     return claims.set_index("claim")
@@ -231,7 +253,7 @@ def _claims_with(tmp_path, **changed):
 def test_learning_claims_follow_the_paper_value_files(tmp_path):
     base = _claims_with(tmp_path)
     assert base.loc["eq36.a", "paper"] == -0.46 and base.loc["table3.kp0.ls", "paper"] == 0.4
-    assert base.loc["figure5.ranking", "verdict"] == "reproduced"  # kp0 < kgd < kp1 < ks
+    assert base.loc["figure5.ranking.rmse", "verdict"] == "reproduced"  # kp0 < kgd < kp1 < ks
     assert base.loc["sg_near_1.5", "verdict"] == "reproduced"  # |1.45 - 1.5| <= 0.1
     changed = _claims_with(
         tmp_path,
@@ -244,7 +266,7 @@ def test_learning_claims_follow_the_paper_value_files(tmp_path):
     assert changed.loc["table3.kp0.ls", "paper"] == 0.55
     assert "sg_near_1.5" not in changed.index
     assert changed.loc["sg_near_1.7", "paper"] == 1.7 and changed.loc["sg_near_1.7", "verdict"] == "differs"
-    assert changed.loc["figure5.ranking", "verdict"] == "differs"  # kgd and kp1 are no longer the two best
+    assert changed.loc["figure5.ranking.rmse", "verdict"] == "differs"  # kp1 (best) < kp0 is reversed
 
 
 def test_eq36_fits_show_the_published_values_of_the_file(tmp_path):

@@ -198,7 +198,7 @@ rule claims_learning:
         table2="reports/table2.csv",
         table3="reports/table3.csv",
         eq36="results/learning/eq36.json",
-        figure5="reports/figure5_rmse.csv",
+        regression=expand("results/regression/{kernel}/N{n}.json", kernel=LEARN_KERNELS, n=NS),
         paper_table3=os.path.join(PAPER_DIR, "table3.csv"),
         paper_eq36=os.path.join(PAPER_DIR, "eq36.csv"),
         paper_sg_stability=os.path.join(PAPER_DIR, "sg_stability.csv"),

@@ -4,14 +4,16 @@ import json
 import pandas as pd
 
 from gpreport import paper_values
-from gpreport.learning_tables import learning_claims
+from gpreport.learning_claims import learning_claims
+from gpreport.learning_tables import read_reconstruction_rows
 from gpstudy.io import atomic_write_text, script_logging
 
 log = script_logging(snakemake)
 i, p = snakemake.input, snakemake.params
 eq = json.loads(open(i.eq36).read())
-claims = learning_claims(pd.read_csv(i.table2), pd.read_csv(i.table3), (eq["a"], eq["b"]), pd.read_csv(i.figure5),
-                         p.scene, p.n, paper_table3=paper_values.table3(i.paper_table3),
+claims = learning_claims(pd.read_csv(i.table2), pd.read_csv(i.table3), (eq["a"], eq["b"]),
+                         read_reconstruction_rows(i.regression), p.scene, p.n,
+                         paper_table3=paper_values.table3(i.paper_table3),
                          paper_eq36=paper_values.eq36(i.paper_eq36),
                          paper_stability=paper_values.sg_stability(i.paper_sg_stability),
                          paper_ranking=paper_values.figure5(i.paper_figure5))
