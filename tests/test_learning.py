@@ -304,7 +304,10 @@ def test_smoke_workflow_produces_every_learning_output(tmp_path):
     for rule in ("learn", "support_profile", "figure4_grid", "reconstruct", "table2", "table3", "figure5"):
         assert list((tmp_path / "results/benchmarks" / rule).glob("*.tsv")), rule
     claims = read_claims([tmp_path / "reports/claims_learning.csv"])
-    assert {"eq36.a", "eq36.b", "figure5.ranking", "sg_near_1.5", "table3.kgd.sg"} <= set(claims["claim"])
+    assert {"eq36.a", "eq36.b", "figure5.ranking.rmse", "figure5.ranking.rmse.arch", "sg_near_1.5",
+            "table3.kgd.sg"} <= set(claims["claim"])
+    table2_claims = claims[claims["claim"].str.startswith("table2.")]
+    assert table2_claims["spread"].notna().any() and (table2_claims["n_cases"] > 0).all()
     t2 = pd.read_csv(tmp_path / "reports/table2.csv")
     assert len(t2) == 4 * 2 * 2  # kernels x N x criteria of the smoke config
     # the table script refuses a result file with a non-finite entry, naming file and field

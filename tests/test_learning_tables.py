@@ -12,6 +12,7 @@ from gpreport.learning_claims import learning_claims
 from gpreport.learning_tables import (
     eq36_fits,
     fit_power_law,
+    power_law_standard_errors,
     ranking,
     read_learning_results,
     recommend,
@@ -274,3 +275,107 @@ def test_eq36_fits_show_the_published_values_of_the_file(tmp_path):
     fits = eq36_fits(pd.DataFrame(columns=["kernel", "criterion", "n", "value_mean"]), paper_values.table2(),
                      published).set_index(["source", "fit_to"])
     assert tuple(fits.loc[("paper eq 36", "published"), ["a", "b"]]) == (-0.46, 0.61)
+
+
+# ----------------------------------------------------------------------------- spreads and the variant criterion
+def _two_scene_frame(tmp_path):
+    """ks at N = 500: scene a rotations 0.2, 0.4; scene b 0.3, 0.5 and a flagged 4.0; mle and rmse alike."""
+    recs = []
+    for crit in ("mle", "rmse"):
+        recs += [_rec(scene="a", r=0, crit=crit, value=0.2, sn=0.4), _rec(scene="a", r=1, crit=crit, value=0.4),
+                 _rec(scene="b", r=0, crit=crit, value=0.3, sn=0.6), _rec(scene="b", r=1, crit=crit, value=0.5),
+                 _rec(scene="b", r=2, crit=crit, value=4.0, flagged=True)]
+    return read_learning_results([_write(tmp_path, "ks.json", recs)])
+
+
+def _with_clamped(df, shift):
+    """``df`` plus a copy of its rmse records as the variant criterion ``rmse_clamped``, values + ``shift``."""
+    clamped = df[df["criterion"] == "rmse"].assign(criterion="rmse_clamped", value=lambda d: d["value"] + shift)
+    return pd.concat([df, clamped], ignore_index=True)
+
+
+def test_table2_cells_carry_the_standard_error_and_the_spread_over_scenes(tmp_path):
+    t = table2(_two_scene_frame(tmp_path), PAPER).set_index("criterion")
+    used = np.array([0.2, 0.4, 0.3, 0.5])
+    cell = t.loc["mle"]
+    assert cell["value_mean"] == pytest.approx(0.35)
+    assert cell["value_se"] == pytest.approx(np.std(used, ddof=1) / 2)
+    assert (cell["value_scene_min"], cell["value_scene_max"]) == pytest.approx((0.3, 0.4))
+    assert cell["value_scene_std"] == pytest.approx(np.std([0.3, 0.4], ddof=1)) and cell["value_scenes"] == 2
+    assert cell["noise_ratio_scenes"] == 2 and cell["noise_ratio_se"] == pytest.approx(np.std([0.4, 0.5, 0.6, 0.5, 0.5],
+                                                                                             ddof=1) / np.sqrt(5))
+    c = learning_claims(t.reset_index(), pd.DataFrame(columns=["kernel"]), (-0.5, 1.0), pd.DataFrame(), "a", 500,
+                        paper_table3=paper_values.table3(), paper_eq36=paper_values.eq36(),
+                        paper_stability=paper_values.sg_stability(), paper_ranking=PAPER_RANKING).set_index("claim")
+    row = c.loc["table2.ks.N500.mle.ls"]
+    assert row["paper"] == 0.26 and row["reproduced"] == pytest.approx(0.35)
+    assert row["spread"] == pytest.approx(np.std(used, ddof=1) / 2) and row["n_cases"] == 4
+    assert "mean of 4 unflagged of 5 datasets" in row["note"] and "per-scene means 0.3-0.4" in row["note"]
+    assert c.loc["table2.ks.N500.mle.noise_ratio", "n_cases"] == 5  # no noise ratio flagged
+
+
+PAPER_RANKING = paper_values.figure5()
+
+
+def test_the_variant_criterion_has_its_own_rows_judged_against_the_paper_rmse(tmp_path):
+    df = _with_clamped(_two_scene_frame(tmp_path), shift=0.5)
+    paper = pd.concat([PAPER, PAPER.assign(criterion="rmse", value=0.3, noise_ratio=0.7)], ignore_index=True)
+    t = table2(df, paper)
+    assert list(t["criterion"]) == ["mle", "rmse", "rmse_clamped"]
+    assert np.isnan(t.loc[2, "paper_value"])  # the paper has no such criterion
+    md = table2_markdown(t)
+    assert md.index("RMSE_CLAMPED hyperparameter") > md.index("RMSE hyperparameter")
+    assert "l_s = 0.85 ± 0.13 [0.06] |" in md
+    c = learning_claims(t, pd.DataFrame(columns=["kernel"]), (-0.5, 1.0), pd.DataFrame(), "a", 500,
+                        paper_table3=paper_values.table3(), paper_eq36=paper_values.eq36(),
+                        paper_stability=paper_values.sg_stability(), paper_ranking=PAPER_RANKING).set_index("claim")
+    row = c.loc["table2.ks.N500.rmse_clamped.ls"]
+    assert row["paper"] == 0.3 and row["reproduced"] == pytest.approx(0.85) and row["verdict"] == "differs"
+    assert "our variant criterion" in row["note"] and "paper's RMSE-criterion value" in row["note"]
+    assert c.loc["table2.ks.N500.rmse_clamped.noise_ratio", "paper"] == 0.7
+    assert "our variant" not in c.loc["table2.ks.N500.rmse.ls", "note"]
+    # without the variant, no such rows (and the markdown has no such column group)
+    plain = learning_claims(table2(_two_scene_frame(tmp_path), paper), pd.DataFrame(columns=["kernel"]), (-0.5, 1.0),
+                            pd.DataFrame(), "a", 500, paper_table3=paper_values.table3(),
+                            paper_eq36=paper_values.eq36(), paper_stability=paper_values.sg_stability(),
+                            paper_ranking=PAPER_RANKING)
+    assert not plain["claim"].str.contains("rmse_clamped").any()
+
+
+def test_table3_eq36_and_stability_stay_on_the_paper_criteria(tmp_path):
+    n = 1000
+    recs = _learned("kgd", n, [(1.4, 0.1, 0, 1), (1.6, 0.3, 0, 1)]) + _learned("ks", n, [(0.1, 0.5, 0, 1)])
+    df = read_learning_results([_write(tmp_path, "all.json", recs)])
+    table, _, _ = recommend(df, summarise(df), (-0.5, 1.0), {}, 0.05, 0.02, [n])
+    kgd = table.set_index("kernel").loc["kgd"]
+    assert kgd["value"] == pytest.approx(1.5) and kgd["value_cases"] == 4
+    assert kgd["value_se"] == pytest.approx(np.std([1.4, 1.4, 1.6, 1.6], ddof=1) / 2)
+    assert kgd["noise_ratio_se"] == pytest.approx(np.std([0.1, 0.1, 0.3, 0.3], ddof=1) / 2)
+    ks = table.set_index("kernel").loc["ks"]
+    assert np.isnan(ks["value_se"]) and np.isnan(ks["value_cases"]) and ks["noise_ratio_cases"] == 2
+    variant, _, _ = recommend(_with_clamped(df, shift=5.0), summarise(df), (-0.5, 1.0), {}, 0.05, 0.02, [n])
+    pd.testing.assert_frame_equal(variant, table)  # rmse_clamped records do not enter Table 3
+    t2 = pd.DataFrame([_t2_cell(criterion=c, value=v) for c, v in (("mle", 1.45), ("rmse", 1.58),
+                                                                    ("rmse_clamped", 2.5))])
+    c = learning_claims(t2, pd.DataFrame(columns=["kernel"]), (-0.5, 1.0), pd.DataFrame(), "a", 500,
+                        paper_table3=paper_values.table3(), paper_eq36=paper_values.eq36(),
+                        paper_stability=paper_values.sg_stability(), paper_ranking=PAPER_RANKING).set_index("claim")
+    assert c.loc["sg_near_1.5", "reproduced"] == pytest.approx(1.58)  # not the variant's 2.5
+
+
+def test_eq36_claims_carry_the_least_squares_standard_errors():
+    from scipy import stats
+
+    ns = [500, 1000, 2000, 4000]
+    ls = {"mle": [0.26, 0.21, 0.13, 0.09], "rmse": [0.3, 0.18, 0.15, 0.08], "rmse_clamped": [9.0, 9.0, 9.0, 9.0]}
+    t2 = pd.DataFrame([_t2_cell("ks", n, c, v[i]) for c, v in ls.items() for i, n in enumerate(ns)])
+    x, y = np.log(ns * 2), np.log(ls["mle"] + ls["rmse"])
+    fit = stats.linregress(x, y)
+    se_a, se_b = power_law_standard_errors(ns * 2, ls["mle"] + ls["rmse"])
+    assert (se_a, se_b) == pytest.approx((fit.stderr, fit.intercept_stderr), rel=1e-10)
+    assert np.isnan(power_law_standard_errors([500, 1000], [0.2, 0.1])).all()  # two points: no residual
+    c = learning_claims(t2, pd.DataFrame(columns=["kernel"]), (fit.slope, fit.intercept), pd.DataFrame(), "a", 500,
+                        paper_table3=paper_values.table3(), paper_eq36=paper_values.eq36(),
+                        paper_stability=paper_values.sg_stability(), paper_ranking=PAPER_RANKING).set_index("claim")
+    assert c.loc["eq36.a", "spread"] == pytest.approx(fit.stderr) and c.loc["eq36.a", "n_cases"] == 8
+    assert c.loc["eq36.b", "spread"] == pytest.approx(fit.intercept_stderr)  # the variant's 9.0 left out
