@@ -306,10 +306,10 @@ def test_smoke_workflow_produces_every_learning_output(tmp_path):
     claims = read_claims([tmp_path / "reports/claims_learning.csv"])
     assert {"eq36.a", "eq36.b", "figure5.ranking.rmse", "figure5.ranking.rmse.arch", "sg_near_1.5",
             "table3.kgd.sg"} <= set(claims["claim"])
-    table2_claims = claims[claims["claim"].str.startswith("table2.")]
-    assert table2_claims["spread"].notna().any() and (table2_claims["n_cases"] > 0).all()
+    assert {"figure5.ranking.rmse.studio", "figure5.ranking.rmse.sun_sky"} <= set(claims["claim"])
     t2 = pd.read_csv(tmp_path / "reports/table2.csv")
     assert len(t2) == 4 * 2 * 2  # kernels x N x criteria of the smoke config
+    assert t2["value_se"].notna().any() and (t2["value_scenes"] <= 3).all()  # standard errors, <= 3 scenes
     # the table script refuses a result file with a non-finite entry, naming file and field
     bad = tmp_path / "results/learning/kgd/N100.json"
     obj = json.loads(bad.read_text())
