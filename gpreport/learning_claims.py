@@ -162,12 +162,14 @@ def learning_claims(t2: pd.DataFrame, t3: pd.DataFrame, eq36: tuple, recon_rows:
     """Claims of Sections 5.1-5.2: Table 2 cells, Table 3, eq 36, the stable ``s_g``, the Figure 5 ranking.
 
     Ours: ``t2`` (:func:`~gpreport.learning_tables.table2`, with the paper's
-    Table 2 merged in), ``t3`` (:func:`~gpreport.learning_tables.recommend`), our eq 36 fit ``(a, b)``, ``recon_rows`` (the raw
-    reconstruction rows, one per kernel, N, scene and rotation:
-    :func:`~gpreport.learning_tables.read_reconstruction_rows`) and the Figure 5
-    case ``(scene, n)``. The paper's: the readers of :mod:`gpreport.paper_values`
-    (``table3``, ``eq36``, ``sg_stability``, ``figure5``). Tolerances: the
-    constants above; the ranking rule: :mod:`gpreport.figure5_ranking`.
+    Table 2 merged in), ``t3`` (:func:`~gpreport.learning_tables.recommend`),
+    our eq 36 fit ``(a, b)``, ``recon_rows`` (the raw reconstruction rows, one
+    per kernel, N, scene and rotation:
+    :func:`~gpreport.learning_tables.read_reconstruction_rows`) and the Figure
+    5 case ``(scene, n)``. The paper's: the readers of
+    :mod:`gpreport.paper_values` (``table3``, ``eq36``, ``sg_stability``,
+    ``figure5``). Tolerances: the constants above; the ranking rule:
+    :mod:`gpreport.figure5_ranking`.
     """
     rows = (_table2_claims(t2) + _table3_claims(t3, paper_table3) + _eq36_claims(eq36, paper_eq36, t2)
             + _stability_claim(t2, paper_stability) + ranking_claims(recon_rows, paper_ranking, scene, n))

@@ -53,6 +53,8 @@ from .claims import standard_error
 from .figure5_ranking import metrics_present
 
 __all__ = [
+    "PAPER_CRITERIA",
+    "criteria_order",
     "read_learning_results",
     "summarise",
     "table2",
@@ -246,7 +248,8 @@ def table2_latex(t: pd.DataFrame) -> str:
     crits = criteria_order(t["criterion"])
     cols = "ll" + "lll" * len(crits)
     out = [r"\begin{tabular}{" + cols + "}", r"\toprule",
-           " & ".join(["", ""] + [r"\multicolumn{3}{c}{" + c.upper() + "}" for c in crits]) + r" \\",
+           " & ".join(["", ""] + [r"\multicolumn{3}{c}{" + c.upper().replace("_", r"\_") + "}"
+                                  for c in crits]) + r" \\",
            " & ".join(["kernel", "$N$"] + [r"hyper.", r"$\sigma'_n$", "flagged"] * len(crits)) + r" \\",
            r"\midrule"]
     for *key, cells in _wide(t):

@@ -326,6 +326,7 @@ def test_the_variant_criterion_has_its_own_rows_judged_against_the_paper_rmse(tm
     md = table2_markdown(t)
     assert md.index("RMSE_CLAMPED hyperparameter") > md.index("RMSE hyperparameter")
     assert "l_s = 0.85 ± 0.13 [0.06] |" in md
+    assert r"\multicolumn{3}{c}{RMSE\_CLAMPED}" in table2_latex(t)  # the underscore escaped for LaTeX
     c = learning_claims(t, pd.DataFrame(columns=["kernel"]), (-0.5, 1.0), pd.DataFrame(), "a", 500,
                         paper_table3=paper_values.table3(), paper_eq36=paper_values.eq36(),
                         paper_stability=paper_values.sg_stability(), paper_ranking=PAPER_RANKING).set_index("claim")
