@@ -24,3 +24,16 @@ def test_bench_learning_runs_and_its_verdict_follows_its_figures():
     assert m, verdicts[0]
     speed, gap, verdict = float(m[1]), float(m[2]), m[3]
     assert verdict == ("met" if speed >= 10 and gap >= -0.05 else "NOT met")
+
+
+def test_bench_float32_runs_and_reports_every_box_point():
+    res = subprocess.run(
+        [sys.executable, str(ROOT / "benchmarks/bench_float32.py"), "--n", "60", "--rotations", "1", "--reps", "1",
+         "--kernels", "ks", "kgd"],
+        capture_output=True, text=True, timeout=600, cwd=ROOT)
+    assert res.returncode == 0, res.stderr[-3000:]
+    assert re.search(r"N = 60, 8 datasets; Cholesky dpotrf [\d.]+ s, spotrf [\d.]+ s \(ratio [\d.]+x\)", res.stdout)
+    rows = [ln for ln in res.stdout.splitlines() if re.match(r"\s+\d", ln)]
+    assert len(rows) == 8, res.stdout  # 4 hyperparameter values per kernel
+    for ln in rows:  # one cell per noise ratio: an error pair or 'failed'
+        assert len(re.findall(r"[\d.e+-]+ / [\d.e+-]+|failed", ln)) == 4, ln
