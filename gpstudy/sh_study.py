@@ -14,7 +14,9 @@ frame of ``X`` and compared with the reference turned by ``-phi_r``
   (:func:`gpcore.metrics.error_ratio_curves`); the ridge fit has its own nested form
   (:func:`gpcore.sh_lsq.nested_lsq_errors`).
 
-``Er`` is the ratio of *squared* norms (eq 39), averaged over the rotations;
+``Er`` is the ratio of *squared* norms (eq 39), averaged over the rotations
+for the search; at the n the GP settles on it is also kept per rotation, so
+the report can compare methods paired over rotations.
 ``E = |Er_IPI - Er_GP| / Er_GP x 100`` (eq 40).
 
 The sample count at which a method reaches a target ``Er`` is searched on a
@@ -246,12 +248,14 @@ class SHStudy:
                 t[:, s, r] = f(d)
         return X, t.reshape(n, S * R)
 
-    def evaluate(self, n: int, methods=METHODS) -> np.ndarray:
-        """``Er`` averaged over rotations, ``(len(methods), S, lmax)`` for ``L = 1 .. lmax``.
+    def evaluate_rotations(self, n: int, methods=METHODS) -> np.ndarray:
+        """``Er`` of every rotation, ``(len(methods), S, R, lmax)`` for ``L = 1 .. lmax``.
 
         GP: one guarded Cholesky for all columns, ``c* = c_bar + G B alpha``;
         IPI: ``(4 pi / n) B^T t``; both compared by prefix sums. LSQ: the
-        nested ridge fits of :func:`gpcore.sh_lsq.nested_lsq_errors`.
+        nested ridge fits of :func:`gpcore.sh_lsq.nested_lsq_errors`. The
+        reference norm is rotation invariant, so ``Er`` of rotation ``r`` is
+        that rotation's squared error over the one norm (eq 39).
         """
         X, t = self.samples(n)
         S, R = len(self.lookups), len(self.angles)
@@ -270,8 +274,42 @@ class SHStudy:
             else:
                 raise ValueError(f"unknown method {m!r}; expected one of {METHODS}")
             self.timings.append((n, m, time.perf_counter() - t0))
-        er = np.stack([q.reshape(self.lmax + 1, S, R).mean(axis=2) for q in sq]) / self._norm
-        return np.moveaxis(er, 1, 2)[:, :, 1:]
+        er = np.stack([q.reshape(self.lmax + 1, S, R) for q in sq]) / self._norm[:, :, None]  # (m, L+1, S, R)
+        return np.moveaxis(er, 1, 3)[..., 1:]
+
+    def evaluate(self, n: int, methods=METHODS) -> np.ndarray:
+        """``Er`` averaged over rotations, ``(len(methods), S, lmax)``: :meth:`evaluate_rotations` averaged."""
+        return self.evaluate_rotations(n, methods).mean(axis=2)
+
+
+class _RotationMemo:
+    """Every :meth:`SHStudy.evaluate_rotations` of a search, kept by ``(n, methods)``.
+
+    The searches see the rotation means; the per-rotation values stay here so
+    that :func:`run_study` can return them at the GP's n without recomputing a fit
+    (paper scale: some 250 evaluations of at most ``2 x 8 x 30 x 50`` values, ~40 MB).
+    """
+
+    def __init__(self, study: SHStudy):
+        self.study, self.values = study, {}
+
+    def evaluator(self, methods: tuple):
+        def evaluate(n):
+            v = self.study.evaluate_rotations(int(n), methods)
+            self.values[(int(n), methods)] = v
+            return v.mean(axis=2)
+
+        return evaluate
+
+    def at_gp_n(self, lattice, gp_index) -> np.ndarray:
+        """Per-rotation ``Er`` of every method at the GP's n, ``(3, S, R, L, T)``; NaN where the GP has no n."""
+        S, nL, T = gp_index.shape
+        out = np.full((len(METHODS), S, len(self.study.angles), nL, T), np.nan)
+        for s, j, t in zip(*np.nonzero(gp_index >= 0)):
+            n = int(lattice[gp_index[s, j, t]])
+            out[:2, s, :, j, t] = self.values[(n, ("gp", "ipi"))][:, s, :, j]
+            out[2, s, :, j, t] = self.values[(n, ("lsq",))][0, s, :, j]
+        return out
 
 
 def run_study(study: SHStudy, n_min: int, n_max: int, tolerance: float, targets, degrees=None, log=None) -> dict:
@@ -288,29 +326,28 @@ def run_study(study: SHStudy, n_min: int, n_max: int, tolerance: float, targets,
     Returns a dict of arrays: ``lattice``, ``targets``, ``L`` (1..lmax);
     per combination ``(3, S, lmax, T)``: ``n_needed`` (-1 when not reached),
     ``status``, ``recrossings`` and ``er_at_gp_n`` (each method's ``Er`` at
-    the GP's n); the curves ``evaluated_n``/``er_gp_ipi`` (``(E, 2, S, L)``)
-    and ``evaluated_n_lsq``/``er_lsq`` (``(E', 1, S, L)``) in evaluation
-    order; timings per (n, method) and the GP jitter per n.
+    the GP's n, averaged over rotations; NaN where the GP reached no n);
+    ``er_at_gp_n_rotations`` ``(3, S, R, lmax, T)``, the same per rotation
+    (for paired comparisons over rotations); the curves
+    ``evaluated_n``/``er_gp_ipi`` (``(E, 2, S, L)``) and
+    ``evaluated_n_lsq``/``er_lsq`` (``(E', 1, S, L)``) in evaluation order,
+    rotation means; timings per (n, method) and the GP jitter per n.
     """
     lattice = geometric_lattice(int(n_min), int(n_max), float(tolerance))
     L = np.arange(1, study.lmax + 1)
     searched = np.ones(study.lmax, bool) if degrees is None else np.isin(L, list(degrees))
     active = np.stack([np.ones(study.lmax, bool), searched])[:, None, :, None]
-    res = adaptive_search(lambda n: study.evaluate(n, ("gp", "ipi")), lattice, targets, active=active, log=log)
+    memo = _RotationMemo(study)
+    res = adaptive_search(memo.evaluator(("gp", "ipi")), lattice, targets, active=active, log=log)
     gp_index = res.index[0]  # (S, L, T)
+    lsq_at = memo.evaluator(("lsq",))
     known = {}
     for k in np.unique(gp_index[res.status[0] == 0]):
-        known[int(k)] = study.evaluate(int(lattice[k]), ("lsq",))
+        known[int(k)] = lsq_at(int(lattice[k]))
         if log is not None:
             log(f"least squares at the GP's n={lattice[k]} ({len(known)} so far)")
-    lsq = adaptive_search(lambda n: study.evaluate(n, ("lsq",)), lattice, targets,
-                          active=searched[None, None, :, None], known=known, log=log)
-    er_at = np.full((len(METHODS),) + gp_index.shape, np.nan)
-    for r, rows in ((res, slice(0, 2)), (lsq, slice(2, 3))):
-        for pos, k in enumerate(r.evaluated):
-            hit = gp_index == k  # (S, L, T)
-            for t in range(hit.shape[-1]):
-                er_at[rows, hit[..., t], t] = r.values[pos][:, hit[..., t]]
+    lsq = adaptive_search(lsq_at, lattice, targets, active=searched[None, None, :, None], known=known, log=log)
+    er_rotations = memo.at_gp_n(lattice, gp_index)
     timings = np.array(study.timings, dtype=object).reshape(-1, 3)
     return {
         "lattice": lattice,
@@ -319,7 +356,8 @@ def run_study(study: SHStudy, n_min: int, n_max: int, tolerance: float, targets,
         "n_needed": np.concatenate([res.n, lsq.n]),
         "status": np.concatenate([res.status, lsq.status]),
         "recrossings": np.concatenate([res.recrossings, lsq.recrossings]),
-        "er_at_gp_n": er_at,
+        "er_at_gp_n": er_rotations.mean(axis=2),
+        "er_at_gp_n_rotations": er_rotations,
         "evaluated_n": lattice[res.evaluated],
         "er_gp_ipi": res.values,
         "evaluated_n_lsq": lattice[lsq.evaluated],

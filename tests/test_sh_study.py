@@ -191,15 +191,19 @@ def test_equirect_quadrature_is_exact_against_dense_qmc():
 
 
 # ----------------------------------------------------------------------------- driver and tables
-@pytest.fixture(scope="module")
-def toy_study():
-    """Two band-limited 'scenes', tiny lattice; one target no method reaches by n_max."""
+def two_scene_study():
+    """Two band-limited 'scenes' (the second one offset), lmax 5, three rotations."""
     c, f = band_limited(seed=5, band=5, lmax=5)
     d = np.zeros_like(c)
     d[0] = np.sqrt(4 * np.pi)
-    study = sh_study.SHStudy(KGD, 0.1, 5, sh_study.rotation_angles(1, 3), [f, lambda x: f(x) + 4.0],
-                             np.stack([c, c + 4 * d], axis=1), 1e-4)
-    res = sh_study.run_study(study, 20, 200, 0.2, [1e-12, 1e-3, 1e-2])
+    return sh_study.SHStudy(KGD, 0.1, 5, sh_study.rotation_angles(1, 3), [f, lambda x: f(x) + 4.0],
+                            np.stack([c, c + 4 * d], axis=1), 1e-4)
+
+
+@pytest.fixture(scope="module")
+def toy_study():
+    """The two-scene study on a tiny lattice; one target no method reaches by n_max."""
+    res = sh_study.run_study(two_scene_study(), 20, 200, 0.2, [1e-12, 1e-3, 1e-2])
     return res, ["a", "b"]
 
 
@@ -213,6 +217,23 @@ def test_run_study_reports_every_combination(toy_study):
     assert len(res["evaluated_n"]) < len(res["lattice"])
     summary = sh_tables.study_summary(res, scenes)
     assert summary["status_counts"]["gp"]["above_n_max"] == int((res["status"][0] == 2).sum()) >= 10
+
+
+def test_run_study_keeps_er_per_rotation_at_the_gps_n(toy_study):
+    """er_at_gp_n_rotations (method, scene, rotation, L, target): its rotation mean is er_at_gp_n."""
+    res, _ = toy_study
+    rot = res["er_at_gp_n_rotations"]
+    assert rot.shape == (3, 2, 3, 5, 3)
+    np.testing.assert_array_equal(np.isnan(rot).all(axis=2), np.isnan(res["er_at_gp_n"]))
+    np.testing.assert_allclose(rot.mean(axis=2), res["er_at_gp_n"], rtol=0, atol=0, equal_nan=True)
+    assert np.all(np.isnan(rot[..., 0]))  # 1e-12 never reached: no n, no Er
+    # the values are the study's own per-rotation Er at that n, not copies of the mean
+    study = two_scene_study()
+    s, j, t = np.argwhere(res["status"][0] == 0)[0]
+    direct = study.evaluate_rotations(int(res["n_needed"][0, s, j, t]))  # (3, S, R, L)
+    np.testing.assert_allclose(rot[:, s, :, j, t], direct[:, s, :, j], rtol=1e-12)
+    assert np.ptp(direct[0, s, :, j]) > 0  # rotations differ: the axis carries information
+    np.testing.assert_allclose(study.evaluate(int(res["n_needed"][0, s, j, t])), direct.mean(axis=2), rtol=1e-12)
 
 
 def test_tables_keep_unreached_targets(toy_study):
