@@ -9,5 +9,6 @@ here computes a GP: that is :mod:`gpcore`, driven by :mod:`gpstudy`.
 - :mod:`gpreport.spectral_tables` Figure 3: slopes of the Legendre coefficients, slope claims
 - :mod:`gpreport.learning_tables` Table 2, its per-scene form, eq 36, Table 3, Figure 5 summary, learning claims
 - :mod:`gpreport.learning_plots`  eq 36, the Table 3 support rule, Figures 4 and 5
-- :mod:`gpreport.sh_tables`       Figure 6, sample counts, reference error, Section 5.3 claims
+- :mod:`gpreport.sh_tables`       Figure 6 (per scene, fixed-membership median), sample counts, reference error
+- :mod:`gpreport.sh_claims`       the Section 5.3 claims, per scene, with paired comparisons over rotations
 """

@@ -1,8 +1,21 @@
-"""Tables, figures and claims of the SH study (Section 5.3).
+"""Tables and Figure 6 of the SH study (Section 5.3).
 
 Builders for the report outputs from the arrays of
 :func:`gpstudy.sh_study.run_study`: Figure 6 (table, markdown, plot), the
-samples-needed table, the reference's own error and the Section 5.3 claims.
+samples-needed table and the reference's own error; the claims are in
+:mod:`gpreport.sh_claims`.
+
+Two rules keep every aggregate honest:
+
+- **IPI's domain.** IPI estimates ``(L+1)^2`` coefficients from ``n`` samples;
+  with ``n < (L+1)^2`` it cannot work at all (its error is aliasing, orders of
+  magnitude above the GP's). Such points are kept per scene (column
+  ``ipi_domain`` False, marked in the plot) and left out of every E aggregate.
+- **Fixed membership.** Figure 6's aggregate is the median over the scenes
+  whose GP reached the target inside IPI's domain at *every* L of the study
+  (:func:`fixed_members`), so its membership does not change along L; it is
+  stated with the member count. The samples-needed summary is taken over the
+  scenes where both the GP and IPI found their n.
 """
 
 from __future__ import annotations
@@ -13,60 +26,144 @@ import pandas as pd
 from gpcore.metrics import error_ratio_curves, relative_error
 from gpstudy.sh_study import METHODS, STATUS
 
-from .claims import claim_row, claims_frame
+from .claims import paired_order, standard_error
 
 __all__ = [
+    "MEDIAN",
+    "SAMPLES_SUMMARY",
+    "ipi_domain",
+    "valid_cases",
+    "rotation_E",
+    "fixed_members",
     "figure6_table",
+    "per_scene_text",
     "samples_needed_table",
     "reference_error_row",
-    "sh_claims",
     "study_summary",
     "figure6_markdown",
     "samples_markdown",
     "figure6_plot",
 ]
 
+MEDIAN = "median"  # the scene label of Figure 6's fixed-membership rows
+SAMPLES_SUMMARY = "mean, GP & IPI found"  # the scene label of the samples-needed summary rows
+_FIG6_VALUES = ["n_gp", "er_gp", "er_ipi", "er_lsq", "E_ipi", "D_lsq"]
 
-def _flagged(n, status, n_min, n_max) -> str:
-    """A sample count for a table: the number, or ``<=n_min`` / ``>n_max`` for a flagged search."""
-    return {0: f"{int(n)}", 1: f"<={n_min}", 2: f">{n_max}", 3: "not searched"}[int(status)]
+
+def ipi_domain(n, L) -> np.ndarray:
+    """IPI's domain, ``n >= (L+1)^2``: at least as many samples as coefficients (False where ``n < 0``, no n)."""
+    return np.asarray(n) >= (np.asarray(L) + 1) ** 2
 
 
-def figure6_table(res, scenes) -> pd.DataFrame:
-    """Rows ``(scene, target, L)`` with the GP's ``n``, every ``Er`` there and ``E`` (eq 40).
+def valid_cases(res) -> np.ndarray:
+    """``(S, L, T)``: the GP's search found its n and that n is in IPI's domain -- the cases E is judged on."""
+    return (np.asarray(res["status"][0]) == 0) & ipi_domain(res["n_needed"][0], np.asarray(res["L"])[None, :, None])
 
-    ``E_ipi`` is eq 40 for IPI; ``D_lsq`` is the *signed* ``100 (Er_LSQ -
-    Er_GP) / Er_GP``. Both are empty unless the GP's search status is
-    ``found``. Rows with ``scene = "mean"`` average the found scenes and count them.
-    """
-    n, status, er = res["n_needed"][0], res["status"][0], res["er_at_gp_n"]
+
+def rotation_E(res) -> np.ndarray:
+    """E (eq 40) of each rotation at the GP's n, ``(S, R, L, T)``; NaN outside :func:`valid_cases`."""
+    rot = np.asarray(res["er_at_gp_n_rotations"])
+    with np.errstate(invalid="ignore", divide="ignore"):
+        E = relative_error(rot[1], rot[0])
+    return np.where(valid_cases(res)[:, None], E, np.nan)
+
+
+def fixed_members(res) -> np.ndarray:
+    """``(S, T)``: the scenes valid (:func:`valid_cases`) at every L, per target -- the median's fixed set."""
+    return valid_cases(res).all(axis=1)
+
+
+def _per_scene_rows(res, scenes) -> pd.DataFrame:
+    """One row per ``(scene, target, L)`` with the GP's n, every Er there, E, its spread and the paired outcome."""
+    n, status, er, rot = res["n_needed"][0], res["status"][0], res["er_at_gp_n"], res["er_at_gp_n_rotations"]
     S, nL, T = n.shape
     s, j, t = (a.ravel() for a in np.meshgrid(np.arange(S), np.arange(nL), np.arange(T), indexing="ij"))
-    found = status[s, j, t] == 0
+    found, valid, members = status[s, j, t] == 0, valid_cases(res)[s, j, t], fixed_members(res)[s, t]
     gp, ipi, lsq = (er[m, s, j, t] for m in range(3))
     with np.errstate(invalid="ignore", divide="ignore"):
+        E_rot = relative_error(rot[1], rot[0])  # (S, R, L, T)
         df = pd.DataFrame({
             "scene": np.asarray(scenes)[s], "target": res["targets"][t], "L": res["L"][j],
             "n_gp": n[s, j, t], "status": np.asarray(STATUS)[status[s, j, t]],
+            "ipi_domain": ipi_domain(n[s, j, t], res["L"][j]), "member": members, "members": np.nan,
             "er_gp": gp, "er_ipi": ipi, "er_lsq": lsq,
             "E_ipi": np.where(found, relative_error(ipi, gp), np.nan),
+            "E_ipi_se": [standard_error(E_rot[a, :, b, c]) if f else np.nan for a, b, c, f in zip(s, j, t, found)],
             "D_lsq": np.where(found, 100.0 * (lsq - gp) / gp, np.nan),
         })
-    ok = df[df["status"] == "found"]
-    mean = ok.groupby(["target", "L"], as_index=False)[["n_gp", "er_gp", "er_ipi", "er_lsq", "E_ipi", "D_lsq"]].mean()
-    mean["scenes_found"] = ok.groupby(["target", "L"]).size().to_numpy()
-    mean["scene"], mean["status"] = "mean", "found"
-    full = pd.MultiIndex.from_product([res["targets"], res["L"]], names=["target", "L"]).to_frame(index=False)
-    mean = full.merge(mean, on=["target", "L"], how="left").fillna({"scene": "mean", "scenes_found": 0, "status": "none found"})
-    return pd.concat([mean, df], ignore_index=True)[["scene", "target", "L", "n_gp", "status", "scenes_found", "er_gp", "er_ipi", "er_lsq", "E_ipi", "D_lsq"]]
+    cases = [paired_order(rot[0, a, :, b, c], rot[1, a, :, b, c]) if v else None for a, b, c, v in zip(s, j, t, valid)]
+    df["ipi_vs_gp"] = [c.outcome if c else "" for c in cases]
+    df["er_diff_mean"] = [c.mean_difference if c else np.nan for c in cases]
+    df["er_diff_se"] = [c.standard_error if c else np.nan for c in cases]
+    return df
+
+
+def _median_rows(per: pd.DataFrame) -> pd.DataFrame:
+    """Per ``(target, L)`` the median over the target's fixed members; ``E_ipi_se`` = standard error over them."""
+    rows = []
+    for (tgt, L), grp in per.groupby(["target", "L"], sort=True):
+        m = grp[grp["member"]]
+        row = {"scene": MEDIAN, "target": tgt, "L": L, "status": "median" if len(m) else "no fixed member",
+               "members": len(m), "member_scenes": ";".join(m["scene"])}
+        row.update({c: float(m[c].median()) if len(m) else np.nan for c in _FIG6_VALUES})
+        row["E_ipi_se"] = standard_error(m["E_ipi"])
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def figure6_table(res, scenes) -> pd.DataFrame:
+    """Rows ``(scene, target, L)`` with the GP's ``n``, every ``Er`` there and ``E`` (eq 40); then the medians.
+
+    Per scene: ``E_ipi`` is eq 40 for IPI (rotation-mean Er), ``E_ipi_se``
+    the standard error of the per-rotation E over rotations, ``D_lsq`` the
+    *signed* ``100 (Er_LSQ - Er_GP) / Er_GP``, all empty unless the GP's search
+    status is ``found``; ``ipi_domain`` is ``n >= (L+1)^2``; ``ipi_vs_gp`` the
+    paired comparison over rotations of Er_GP < Er_IPI (:func:`gpreport.claims.paired_order`:
+    ``holds`` = IPI worse) with ``er_diff_mean``/``er_diff_se`` (mean and
+    standard error of Er_IPI - Er_GP), for found cases in IPI's domain;
+    ``member`` whether the scene is in the target's fixed set (:func:`fixed_members`).
+    Rows with ``scene = "median"`` are medians over that fixed set, ``members``
+    its size, ``member_scenes`` its names, ``E_ipi_se`` the standard error over them.
+    """
+    per = _per_scene_rows(res, scenes)
+    cols = ["scene", "target", "L", "n_gp", "status", "ipi_domain", "member", "members", "member_scenes", "er_gp",
+            "er_ipi", "er_lsq", "E_ipi", "E_ipi_se", "D_lsq", "ipi_vs_gp", "er_diff_mean", "er_diff_se"]
+    return pd.concat([_median_rows(per), per], ignore_index=True).reindex(columns=cols)
+
+
+def _reached(status) -> bool:
+    return status in ("found", "below_n_min")
+
+
+def _summary_row(per: list, L: int, target: float) -> dict:
+    """Means over the scenes where the GP and IPI both found their n, and how many scenes reached per method."""
+    both = [r for r in per if r["status_gp"] == "found" and r["status_ipi"] == "found"]
+    row = {"scene": SAMPLES_SUMMARY, "L": L, "target": target, "both_found": len(both)}
+    for m in METHODS:
+        reached = sum(_reached(r[f"status_{m}"]) for r in per)
+        row[f"reached_{m}"] = reached
+        row[f"status_{m}"] = f"{reached} of {len(per)} reached"
+        vals = [r[f"n_{m}"] for r in both if r[f"status_{m}"] == "found"]
+        ok = bool(both) and len(vals) == len(both)
+        row[f"n_{m}"] = float(np.mean(vals)) if ok else np.nan
+        row[f"n_{m}_se"] = standard_error(vals) if ok else np.nan
+    ratios = [r["n_ipi"] / r["n_gp"] for r in both]
+    row["ratio_ipi_gp"] = float(np.mean(ratios)) if ratios else np.nan
+    row["ratio_ipi_gp_se"] = standard_error(ratios)
+    return row
 
 
 def samples_needed_table(res, scenes, degrees) -> pd.DataFrame:
-    """Per scene (and ``mean`` over scenes) the ``n`` each method needs, at ``degrees`` and each target.
+    """Per scene the ``n`` each method needs at ``degrees`` and each target, then a summary row.
 
     ``n_<method>`` is the lattice ``n`` (``-1`` above ``n_max``), ``status_<method>``
-    its search status; the mean row is the mean over scenes only when every
-    scene's search found it (otherwise empty, with ``scenes_found`` telling how many).
+    its search status, ``ratio_ipi_gp`` the scene's ``n_IPI / n_GP`` where both
+    were found. The summary row (``scene`` = :data:`SAMPLES_SUMMARY`) counts the
+    scenes that reached the target per method (``reached_<m>``: found or at
+    ``n_min``) and averages over the fixed set of ``both_found`` scenes where the GP
+    and IPI both found their n: ``n_<m>`` (LSQ only if found on all of them),
+    ``ratio_ipi_gp`` (mean of the per-scene ratios), each with its standard error
+    over those scenes (``*_se``).
     """
     degrees = [int(L) for L in degrees if 1 <= L <= res["L"][-1]]
     rows = []
@@ -79,18 +176,11 @@ def samples_needed_table(res, scenes, degrees) -> pd.DataFrame:
                 for m, name in enumerate(METHODS):
                     row[f"n_{name}"] = int(res["n_needed"][m, s, j, t])
                     row[f"status_{name}"] = STATUS[int(res["status"][m, s, j, t])]
+                both = row["status_gp"] == "found" and row["status_ipi"] == "found"
+                row["ratio_ipi_gp"] = row["n_ipi"] / row["n_gp"] if both else np.nan
                 per.append(row)
-            mean = {"scene": "mean", "L": L, "target": target}
-            for name in METHODS:
-                found = [r[f"n_{name}"] for r in per if r[f"status_{name}"] == "found"]
-                mean[f"n_{name}"] = float(np.mean(found)) if len(found) == len(per) else np.nan
-                mean[f"status_{name}"] = "found" if len(found) == len(per) else f"{len(found)} of {len(per)} found"
-                mean[f"scenes_found_{name}"] = len(found)
-            rows += [mean] + per
-    df = pd.DataFrame(rows)
-    both = (df["status_gp"] == "found") & (df["status_ipi"] == "found")
-    df["ratio_ipi_gp"] = np.where(both, df["n_ipi"] / df["n_gp"].where(both, 1), np.nan)
-    return df
+            rows += [_summary_row(per, L, target)] + per
+    return pd.DataFrame(rows)
 
 
 def reference_error_row(scene, reference, exact, n, targets) -> dict:
@@ -101,112 +191,6 @@ def reference_error_row(scene, reference, exact, n, targets) -> dict:
         "er_ref_max_over_L": float(er.max()), "er_ref_at_L_max": float(er[-1]),
         "smallest_target": float(min(targets)), "ratio_to_smallest_target": float(er.max() / min(targets)),
     }
-
-
-# Our tolerances on the Section 5.3 claims (the paper gives none).
-# E (eq 40) is a ratio of two small errors, so it moves a lot with the scenes: 50 % (relative).
-E_RELATIVE = 0.5
-# Sample counts, and their IPI / GP ratio: 25 % (relative), since our scenes are not the paper's.
-COUNT_RELATIVE = 0.25
-# "E increases with L": the Spearman rank correlation of E with L within 0.2 of 1,
-# which lets the scene-mean curve dip at a few L.
-RANK_CORRELATION = 0.2
-# "eq 35 equals the Wigner-D rotation": a relative difference of 1e-10, far above
-# double-precision rounding and far below any error in the rotation.
-ROTATION_EQUAL = 1e-10
-SOURCE = "Section 5.3"
-
-
-def _at(table, target, L, col):
-    """``table[(target, L), col]`` of a table indexed by ``(target, L)``; NaN when absent or empty."""
-    key = (float(target), int(L))
-    return float(table.loc[key, col]) if key in table.index and pd.notna(table.loc[key, col]) else np.nan
-
-
-def _published_claims(mean6, means, samples, paper) -> list:
-    """The paper's numbers: E of IPI at (target, L), sample counts per method and their IPI / GP ratio."""
-    rows = []
-    for _, p in paper.iterrows():
-        tgt, L = float(p["target"]), int(p["L"])
-        if p["quantity"] == "E_ipi":
-            found = _at(mean6, tgt, L, "scenes_found")
-            rows.append(claim_row(f"figure6.E_ipi.L{L}.Er{tgt:.1%}", SOURCE, p["value"], _at(mean6, tgt, L, "E_ipi"),
-                                  E_RELATIVE, "relative", f"mean over the {0 if np.isnan(found) else int(found)} "
-                                                           f"scenes whose GP reached Er={tgt:.1%}"))
-        else:
-            m = p["method"]
-            found = _at(means, tgt, L, f"scenes_found_{m}")
-            note = (f"L = {L} not in the table (table_degrees / lmax)" if np.isnan(found) else
-                    f"mean n over scenes, only when all found ({found:.0f} of "
-                    f"{len(samples['scene'].unique()) - 1} found)")
-            rows.append(claim_row(f"samples.{m}.L{L}.Er{tgt:.1%}", SOURCE, p["value"], _at(means, tgt, L, f"n_{m}"),
-                                  COUNT_RELATIVE, "relative", note))
-    for (tgt, L), grp in paper[paper["quantity"] == "n"].groupby(["target", "L"]):
-        val = grp.set_index("method")["value"]
-        if {"gp", "ipi"} <= set(val.index):
-            rows.append(claim_row(f"samples.ratio_ipi_gp.L{int(L)}.Er{tgt:.1%}", SOURCE, float(val["ipi"] / val["gp"]),
-                                  _at(means, tgt, L, "ratio_ipi_gp"), COUNT_RELATIVE, "relative",
-                                  "n_IPI / n_GP of the scene means"))
-    return rows
-
-
-def _statement_claims(fig6, mean6, samples, paper) -> list:
-    """The paper's statements, each encoded as a number that is 1 when it holds (a fraction, an indicator)."""
-    rows = []
-    per = samples[samples["scene"] != "mean"]
-    for (tgt, L), grp in per[per["L"] == per["L"].max()].groupby(["target", "L"]):
-        ipi_ok = grp[grp["status_ipi"] == "found"]
-        fewer = (ipi_ok["status_gp"] == "below_n_min") | ((ipi_ok["status_gp"] == "found")
-                                                          & (ipi_ok["n_gp"] < ipi_ok["n_ipi"]))
-        rows.append(claim_row(f"samples.gp_fewer_than_ipi.L{int(L)}.Er{tgt:.1%}", SOURCE, 1.0,
-                              float(fewer.mean()) if len(ipi_ok) else np.nan, 0.0, "absolute",
-                              f"fraction of the {len(ipi_ok)} scenes where IPI reached the target in which the GP "
-                              "needed fewer samples"))
-    found = fig6[(fig6["scene"] != "mean") & (fig6["status"] == "found")]
-    rows.append(claim_row("figure6.ipi_worse_than_gp", SOURCE, 1.0,
-                          float((found["er_ipi"] > found["er_gp"]).mean()) if len(found) else np.nan, 0.0,
-                          "absolute", "fraction of (scene, L, target) with Er_IPI > Er_GP at the GP's n "
-                                      "('always larger')"))
-    for tgt, grp in mean6.reset_index().groupby("target"):
-        g = grp.dropna(subset=["E_ipi"])
-        rho = float(g["E_ipi"].rank().corr(g["L"].rank())) if len(g) > 2 else np.nan
-        rows.append(claim_row(f"figure6.E_increases_with_L.Er{tgt:.1%}", SOURCE, 1.0, rho, RANK_CORRELATION,
-                              "absolute", "Spearman rank correlation of the scene-mean E with L"))
-    targets = sorted(mean6.index.get_level_values(0).unique())
-    for L in sorted(paper.loc[paper["quantity"] == "E_ipi", "L"].unique()):  # where the paper gives E per target
-        E = [_at(mean6, t, L, "E_ipi") for t in targets]
-        ordered = float(np.all(np.diff(E) > 0)) if len(E) > 1 and not np.any(np.isnan(E)) else np.nan
-        rows.append(claim_row(f"figure6.E_grows_with_target.L{int(L)}", SOURCE, 1.0, ordered, 0.0, "absolute",
-                              " < ".join(f"E({t:.1%})" for t in targets) + f" at L = {int(L)}"))
-    return rows
-
-
-def _rotation_claims(rotation) -> list:
-    """Eq 35 equals the Wigner-D rotation (to rounding) and is faster than it at the largest L."""
-    if not len(rotation):
-        return []
-    diff = float(rotation[["rel_diff_eq35_vs_recursion", "rel_diff_eq35_vs_quadrature"]].to_numpy().max())
-    last = rotation.iloc[-1]
-    speed = float(last["ms_per_rotation_recursion"] / last["ms_per_rotation_eq35"])
-    return [claim_row("rotation.eq35_equals_wigner", SOURCE, 0.0, diff, ROTATION_EQUAL, "absolute",
-                      f"largest |c_eq35 - D(R) c*| / |c*| over L = {', '.join(map(str, rotation['L']))}"),
-            claim_row(f"rotation.eq35_faster_than_wigner.L{int(last['L'])}", SOURCE, 1.0, speed, 0.0, "greater",
-                      "time(Ivanic-Ruedenberg D(R) c) / time(eq 35); the paper claims > 1")]
-
-
-def sh_claims(fig6: pd.DataFrame, samples: pd.DataFrame, rotation: pd.DataFrame, paper: pd.DataFrame) -> pd.DataFrame:
-    """The Section 5.3 claims from the three report tables and the paper's numbers.
-
-    ``paper``: :func:`gpreport.paper_values.figure6` (``quantity, target, L,
-    method, value``). The published numbers are judged relatively (:data:`E_RELATIVE`,
-    :data:`COUNT_RELATIVE`); the qualitative statements are encoded as a
-    fraction or indicator that is 1 when the statement holds.
-    """
-    mean6 = fig6[fig6["scene"] == "mean"].set_index(["target", "L"])
-    means = samples[samples["scene"] == "mean"].set_index(["target", "L"])
-    rows = (_published_claims(mean6, means, samples, paper) + _statement_claims(fig6, mean6, samples, paper)
-            + _rotation_claims(rotation))
-    return claims_frame(rows)
 
 
 def study_summary(res, scenes) -> dict:
@@ -226,25 +210,66 @@ def study_summary(res, scenes) -> dict:
     }
 
 
+def _members_text(median: pd.DataFrame) -> str:
+    """``'2 (arch, studio)'`` from the median rows of one target (the set is the same at every L)."""
+    k = int(median["members"].iloc[0]) if len(median) else 0
+    names = str(median["member_scenes"].iloc[0]) if k else ""
+    return f"{k} ({names.replace(';', ', ')})" if k else "0"
+
+
+def _at(table: pd.DataFrame, target: float, L: int) -> pd.DataFrame:
+    """The rows of ``table`` at one ``(target, L)``."""
+    return table[np.isclose(table["target"], target) & (table["L"] == L)]
+
+
+def _E_cell(row) -> str:
+    """E of one scene for a Markdown cell: the value (flagged outside IPI's domain) or the search status."""
+    if row["status"] != "found":
+        return {"below_n_min": "<=n_min", "above_n_max": ">n_max"}.get(row["status"], row["status"])
+    return f"{row['E_ipi']:.3g}" + ("" if row["ipi_domain"] else " (n<(L+1)^2)")
+
+
+def per_scene_text(table: pd.DataFrame, target: float, L: int) -> str:
+    """Every scene's E at ``(target, L)`` in one line (flagged outside IPI's domain, or the search status)."""
+    here = _at(table[table["scene"] != MEDIAN], target, L)
+    return ", ".join(f"{r['scene']} {_E_cell(r)}" for _, r in here.iterrows())
+
+
 def figure6_markdown(table: pd.DataFrame, paper: pd.DataFrame) -> str:
-    """Figure 6 numbers: the paper's values of E beside ours, then the scene means at every L."""
-    mean = table[table["scene"] == "mean"]
+    """Figure 6 numbers: the paper's E beside our fixed-membership median, then per target every scene at every L."""
+    med, per = table[table["scene"] == MEDIAN], table[table["scene"] != MEDIAN]
     lines = ["# Figure 6: E of IPI (and least squares) relative to the GP", "",
              "E = |Er_IPI - Er_GP| / Er_GP x 100 (eq 40) at the n where Er_GP reaches the target; "
-             "D_lsq = 100 (Er_LSQ - Er_GP) / Er_GP (signed).", "", "## Paper (text of Section 5.3) versus ours", ""]
+             "D_lsq = 100 (Er_LSQ - Er_GP) / Er_GP (signed). Median = over the scenes whose GP reached the target "
+             "with n >= (L+1)^2 at every L (a fixed set, its size and names given); points with n < (L+1)^2 are "
+             "outside IPI's domain, shown per scene and left out of every median. Spread = standard error over "
+             "the member scenes.", "", "## Paper (text of Section 5.3) versus ours", ""]
     rows = []
     for _, p in paper[paper["quantity"] == "E_ipi"].iterrows():
-        ours = mean[(np.isclose(mean["target"], p["target"])) & (mean["L"] == p["L"])]
-        per = table[(table["scene"] != "mean") & np.isclose(table["target"], p["target"]) & (table["L"] == p["L"])]
+        m = _at(med, p["target"], p["L"])
         rows.append({"target Er_GP": f"{p['target']:.1%}", "L": int(p["L"]), "paper E (%)": p["value"],
-                     "ours E (%), scene mean": ours["E_ipi"].iloc[0] if len(ours) else np.nan,
-                     "ours, min-max over scenes": f"{per['E_ipi'].min():.3g} - {per['E_ipi'].max():.3g}" if len(per) else "",
-                     "scenes found": int(ours["scenes_found"].iloc[0]) if len(ours) else 0})
-    lines += [pd.DataFrame(rows).to_markdown(index=False, floatfmt=".3g"), "", "## Scene means at every L", ""]
-    wide = mean.pivot(index="L", columns="target", values=["E_ipi", "D_lsq", "n_gp"])
-    wide.columns = [f"{a} @ {b:.1%}" for a, b in wide.columns]
-    lines += [wide.reset_index().to_markdown(index=False, floatfmt=".3g"), ""]
+                     "ours E (%), median": m["E_ipi"].iloc[0] if len(m) else np.nan,
+                     "standard error": m["E_ipi_se"].iloc[0] if len(m) else np.nan,
+                     "members": _members_text(med[np.isclose(med["target"], p["target"])]),
+                     "per scene": per_scene_text(per, p["target"], p["L"])})
+    lines += [pd.DataFrame(rows).to_markdown(index=False, floatfmt=".3g"), ""]
+    for tgt in sorted(per["target"].unique()):
+        sub, m = per[np.isclose(per["target"], tgt)], med[np.isclose(med["target"], tgt)].set_index("L")
+        wide = sub.assign(cell=[_E_cell(r) for _, r in sub.iterrows()]).pivot(index="L", columns="scene", values="cell")
+        wide[f"median of {_members_text(m.reset_index())}"] = m["E_ipi"].map(lambda v: "" if pd.isna(v) else f"{v:.3g}")
+        wide["median D_lsq"] = m["D_lsq"].map(lambda v: "" if pd.isna(v) else f"{v:.3g}")
+        lines += [f"## E (%) at Er_GP = {tgt:.1%}, every scene and the fixed-membership median", "",
+                  wide.reset_index().to_markdown(index=False), ""]
     return "\n".join(lines)
+
+
+def _flagged(n, status, n_min, n_max) -> str:
+    """A sample count for a table: the number, or ``<=n_min`` / ``>n_max`` for a flagged search."""
+    return {0: f"{int(n)}", 1: f"<={n_min}", 2: f">{n_max}", 3: "not searched"}[int(status)]
+
+
+def _mean_cell(mean, se, reached) -> str:
+    return (f"{mean:.0f} ± {se:.2g}; " if pd.notna(mean) else "") + reached
 
 
 def samples_markdown(table: pd.DataFrame, n_min: int, n_max: int) -> str:
@@ -252,51 +277,79 @@ def samples_markdown(table: pd.DataFrame, n_min: int, n_max: int) -> str:
     out = table[["scene", "L", "target"]].copy()
     out["target"] = out["target"].map(lambda t: f"{t:.1%}")
     codes = {s: k for k, s in enumerate(STATUS)}
+    summary = table["scene"] == SAMPLES_SUMMARY
     for m in METHODS:
-        cells = []
-        for n, st, scene in zip(table[f"n_{m}"], table[f"status_{m}"], table["scene"]):
-            if scene == "mean":  # a mean over scenes, or how many scenes were found
-                cells.append(f"{n:.0f}" if pd.notna(n) else st)
-            else:
-                cells.append(_flagged(n, codes[st], n_min, n_max))
-        out[m.upper()] = cells
+        out[m.upper()] = [_mean_cell(r[f"n_{m}"], r[f"n_{m}_se"], r[f"status_{m}"]) if s else
+                          _flagged(r[f"n_{m}"], codes[r[f"status_{m}"]], n_min, n_max)
+                          for s, (_, r) in zip(summary, table.iterrows())]
     # the ratio only where both searches bracketed n; a bound where the GP met the target at n_min
     bound = (table["status_gp"] == "below_n_min") & (table["status_ipi"] == "found")
-    out["IPI/GP"] = [f">={i / n_min:.3g}" if b else ("" if pd.isna(r) else f"{r:.3g}")
-                     for r, b, i in zip(table["ratio_ipi_gp"], bound, table["n_ipi"])]
+    out["IPI/GP"] = [f"{r:.3g} ± {se:.2g} ({int(k)} scenes)" if s and pd.notna(r) else
+                     (f">={i / n_min:.3g}" if b else ("" if pd.isna(r) else f"{r:.3g}"))
+                     for s, r, se, k, b, i in zip(summary, table["ratio_ipi_gp"], table["ratio_ipi_gp_se"],
+                                                  table["both_found"].fillna(0), bound, table["n_ipi"])]
     head = ["# Samples needed to reach a target Er (eq 39)", "",
             f"Sample counts on a geometric lattice from {n_min} to {n_max}; '<={n_min}' = reached at the "
-            f"smallest n searched, '>{n_max}' = not reached. Scene 'mean' = mean over scenes (only when "
-            "every scene reached it).", ""]
+            f"smallest n searched, '>{n_max}' = not reached. Row '{SAMPLES_SUMMARY}': how many scenes reached "
+            "the target per method, and the mean ± standard error over the scenes where both the GP and IPI "
+            "found their n (n of each method, and the mean of the per-scene ratios n_IPI / n_GP).", ""]
     return "\n".join(head + [out.to_markdown(index=False, floatfmt=".3g"), ""])
 
 
-def figure6_plot(table: pd.DataFrame, paper: pd.DataFrame):
-    """Figure 6 as in the paper (left: E of IPI) plus least squares (right: signed D_lsq)."""
+def figure6_plot(table: pd.DataFrame, paper: pd.DataFrame, columns: int = 4):
+    """Figure 6 per scene (one panel each: E of IPI per target, n < (L+1)^2 marked), then the medians.
+
+    The last two panels are the fixed-membership medians of E (with the paper's
+    stars) and of the signed least-squares difference D_lsq.
+    """
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharex=True)
+    per, med = table[table["scene"] != MEDIAN], table[table["scene"] == MEDIAN]
+    scenes = list(dict.fromkeys(per["scene"]))
+    rows = -(-(len(scenes) + 2) // columns)
+    fig, axes = plt.subplots(rows, columns, figsize=(3.3 * columns, 2.8 * rows), sharex=True, squeeze=False)
+    axes = axes.ravel()
     colours = ["tab:red", "tab:green", "tab:blue", "tab:purple", "tab:orange"]
-    for k, tgt in enumerate(sorted(table["target"].unique())):
-        col = colours[k % len(colours)]
-        sub = table[np.isclose(table["target"], tgt)]
-        for ax, key in zip(axes, ("E_ipi", "D_lsq")):
-            for scene, grp in sub[sub["scene"] != "mean"].groupby("scene"):
-                ax.plot(grp["L"], grp[key], color=col, alpha=0.2, lw=0.8)
-            m = sub[sub["scene"] == "mean"]
-            ax.plot(m["L"], m[key], color=col, lw=2, label=f"Er_GP = {tgt:.1%}")
+    targets = sorted(per["target"].unique())
+    for k, tgt in enumerate(targets):
+        col, sub = colours[k % len(colours)], per[np.isclose(per["target"], tgt)]
+        for ax, scene in zip(axes, scenes):
+            g = sub[sub["scene"] == scene]
+            ax.plot(g["L"], g["E_ipi"].where(g["ipi_domain"]), color=col, lw=1.2, label=f"Er_GP = {tgt:.1%}")
+            out = g[~g["ipi_domain"] & g["E_ipi"].notna()]
+            ax.plot(out["L"], out["E_ipi"], "x", color=col, ms=5)
+            ax.set_title(scene)
+        m = med[np.isclose(med["target"], tgt)]
+        label = f"{tgt:.1%}: median of {_members_text(m)}"
+        axes[len(scenes)].plot(m["L"], m["E_ipi"], color=col, lw=2, label=label)
+        axes[len(scenes) + 1].plot(m["L"], m["D_lsq"], color=col, lw=2, label=label)
         pv = paper[(paper["quantity"] == "E_ipi") & np.isclose(paper["target"], tgt)]
-        axes[0].plot(pv["L"], pv["value"], "*", color=col, ms=12, mec="k", label=f"paper, {tgt:.1%}" if len(pv) else None)
-    # logarithmic: across scenes E spans orders of magnitude (IPI with n < (L+1)^2 aliases badly)
-    axes[0].set(xlabel="L", ylabel="E (%), eq 40", title="IPI relative to GP (Figure 6)", yscale="log")
-    axes[1].set(xlabel="L", ylabel="100 (Er_LSQ - Er_GP) / Er_GP (%)", title="Least squares relative to GP")
-    axes[1].set_yscale("symlog", linthresh=1.0)
-    axes[1].axhline(0.0, color="k", lw=0.5)
-    for ax in axes:
+        axes[len(scenes)].plot(pv["L"], pv["value"], "*", color=col, ms=11, mec="k",
+                               label=f"paper, {tgt:.1%}" if len(pv) else None)
+    for ax in axes[: len(scenes) + 1]:  # logarithmic: E spans orders of magnitude across scenes and L
+        ax.set_ylabel("E (%), eq 40")
+        if any(np.any(np.asarray(line.get_ydata(), float) > 0) for line in ax.lines):
+            ax.set_yscale("log")
+        else:
+            ax.text(0.5, 0.5, "no E: no target reached", transform=ax.transAxes, ha="center", fontsize=8)
+    axes[0].plot([], [], "x", color="0.3", label="n < (L+1)^2 (outside IPI's domain)")
+    axes[len(scenes)].set_title("E: median, scenes valid at every L")
+    lsq = axes[len(scenes) + 1]
+    lsq.set(title="least squares: median D_lsq", ylabel="100 (Er_LSQ - Er_GP) / Er_GP (%)")
+    lsq.set_yscale("symlog", linthresh=1.0)
+    lsq.axhline(0.0, color="k", lw=0.5)
+    for ax in axes[: len(scenes) + 2]:
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
+        ax.set_xlabel("L")
+        ax.xaxis.set_tick_params(labelbottom=True)  # shared L axis, but panels above a removed one need labels
+        ax.title.set_fontsize(9)
+    axes[0].legend(fontsize=6)
+    for ax in axes[len(scenes): len(scenes) + 2]:
+        ax.legend(fontsize=6)
+    for ax in axes[len(scenes) + 2:]:
+        fig.delaxes(ax)
     fig.tight_layout()
     return fig

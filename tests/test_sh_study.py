@@ -11,7 +11,7 @@ import pytest
 from gpcore import kernels, metrics, sh, sh_gp, sh_lsq
 from gpcore.equirect import EquirectLookup, pixel_directions
 from gpcore.sphere import directions_from_angles, fibonacci_sphere
-from gpreport import claims, paper_values, sh_tables
+from gpreport import claims, paper_values, sh_claims, sh_tables
 from gpstudy import sh_study
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -239,7 +239,7 @@ def test_run_study_keeps_er_per_rotation_at_the_gps_n(toy_study):
 def test_tables_keep_unreached_targets(toy_study):
     res, scenes = toy_study
     fig6 = sh_tables.figure6_table(res, scenes)
-    per = fig6[fig6["scene"] != "mean"]
+    per = fig6[fig6["scene"] != "median"]
     assert len(per) == 2 * 5 * 3 and len(fig6) == len(per) + 5 * 3
     unreached = per[per["target"] == 1e-12]
     assert (unreached["status"] == "above_n_max").all() and unreached["E_ipi"].isna().all()
@@ -247,14 +247,14 @@ def test_tables_keep_unreached_targets(toy_study):
     np.testing.assert_allclose(ok["E_ipi"], 100 * np.abs(ok["er_ipi"] - ok["er_gp"]) / ok["er_gp"])
     samples = sh_tables.samples_needed_table(res, scenes, [2, 5, 30])
     assert sorted(samples["L"].unique()) == [2, 5]  # degrees above lmax skipped
-    mean = samples[(samples["scene"] == "mean") & (samples["target"] == 1e-12)]
-    assert mean["n_gp"].isna().all() and (mean["status_gp"] == "0 of 2 found").all()
+    mean = samples[(samples["scene"] == sh_tables.SAMPLES_SUMMARY) & (samples["target"] == 1e-12)]
+    assert mean["n_gp"].isna().all() and (mean["status_gp"] == "0 of 2 reached").all()
     md = sh_tables.samples_markdown(samples, 20, 200)
-    assert ">200" in md and "0 of 2 found" in md
+    assert ">200" in md and "0 of 2 reached" in md
     rot = pd.DataFrame([{"L": 5, "rel_diff_eq35_vs_recursion": 1e-15, "rel_diff_eq35_vs_quadrature": 2e-15,
                          "ms_per_rotation_recursion": 2.0, "ms_per_rotation_eq35": 1.0}])
     paper = paper_values.figure6()
-    cl = sh_tables.sh_claims(fig6, samples, rot, paper)
+    cl = sh_claims.sh_claims(fig6, samples, rot, paper, res)
     assert set(cl["verdict"]) <= set(claims.VERDICTS)
     assert list(cl.columns) == claims.CLAIM_COLUMNS + ["note"]
     kinds = cl.set_index("claim")["comparison"]
@@ -267,7 +267,7 @@ def test_tables_keep_unreached_targets(toy_study):
     text = sh_tables.figure6_markdown(fig6, paper)
     assert "18.5" in text and "215" in text
     fig = sh_tables.figure6_plot(fig6, paper)
-    assert len(fig.axes) == 2
+    assert len(fig.axes) == len(scenes) + 2  # a panel per scene, then the medians of E and D_lsq
 
 
 def test_sh_claims_follow_the_paper_value_file(toy_study, tmp_path):
@@ -280,7 +280,7 @@ def test_sh_claims_follow_the_paper_value_file(toy_study, tmp_path):
     changed = text.replace("0.003,30,ipi,18.5", "0.003,4,ipi,20.5").replace(",30,ipi,", ",4,ipi,")
     changed = changed.replace("0.007,50,gp,3300", "0.007,50,gp,3600")
     (tmp_path / "figure6.csv").write_text(changed)
-    cl = sh_tables.sh_claims(fig6, samples, rot, paper_values.figure6(tmp_path / "figure6.csv")).set_index("claim")
+    cl = sh_claims.sh_claims(fig6, samples, rot, paper_values.figure6(tmp_path / "figure6.csv"), res).set_index("claim")
     assert cl.loc["figure6.E_ipi.L4.Er0.3%", "paper"] == 20.5 and "figure6.E_ipi.L30.Er0.3%" not in cl.index
     assert "figure6.E_grows_with_target.L4" in cl.index and "figure6.E_grows_with_target.L30" not in cl.index
     assert cl.loc["samples.gp.L50.Er0.7%", "paper"] == 3600
@@ -304,7 +304,9 @@ def test_smoke_workflow_produces_every_sh_output(tmp_path):
     for target in SH_TARGETS:
         assert (tmp_path / target).stat().st_size > 0, target
     fig6 = pd.read_csv(tmp_path / "reports/figure6.csv")
-    assert set(fig6["status"]) <= {"found", "below_n_min", "above_n_max", "none found"}
+    assert set(fig6["status"]) <= {"found", "below_n_min", "above_n_max", "median", "no fixed member"}
+    med = fig6[fig6["scene"] == "median"]
+    assert (med.groupby("target")["members"].nunique() == 1).all()  # one membership along L per target
     assert len(claims.read_claims([tmp_path / "reports/claims_sh.csv"]))
     ref = pd.read_csv(tmp_path / "reports/sh_reference_error.csv")
     assert (ref["ratio_to_smallest_target"] < 1e-2).all()

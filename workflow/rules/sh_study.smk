@@ -160,6 +160,7 @@ rule claims_sh:
         figure6="reports/figure6.csv",
         samples="reports/samples_needed.csv",
         rotation="reports/rotation.csv",
+        study="results/sh/study.npz",
         paper=SH_PAPER,
     output:
         "reports/claims_sh.csv",

@@ -1,4 +1,4 @@
-"""Figure 6: E (eq 40) versus L for the three target errors, mean over scenes and per scene."""
+"""Figure 6: E (eq 40) versus L for the three target errors, per scene and the fixed-membership median."""
 import numpy as np
 
 from gpreport import paper_values, sh_tables
@@ -13,4 +13,6 @@ for key in ("png", "pdf"):
     save_figure(fig, snakemake.output[key])
 atomic_write_text(snakemake.output.csv, table.to_csv(index=False))
 atomic_write_text(snakemake.output.md, sh_tables.figure6_markdown(table, paper))
-log.info("figure 6: %d rows, %d scene-mean rows", len(table), int((table["scene"] == "mean").sum()))
+median = table[table["scene"] == sh_tables.MEDIAN]
+log.info("figure 6: %d rows; fixed members per target: %s", len(table),
+         median.groupby("target")["members"].first().to_dict())
