@@ -296,6 +296,37 @@ def samples_markdown(table: pd.DataFrame, n_min: int, n_max: int) -> str:
     return "\n".join(head + [out.to_markdown(index=False, floatfmt=".3g"), ""])
 
 
+_COLOURS = ["tab:red", "tab:green", "tab:blue", "tab:purple", "tab:orange"]
+
+
+def _E_axis(ax) -> None:
+    """A logarithmic E axis (E spans orders of magnitude across scenes and L), or a note when it holds no E."""
+    ax.set_ylabel("E (%), eq 40")
+    if any(np.any(np.asarray(line.get_ydata(), float) > 0) for line in ax.lines):
+        ax.set_yscale("log")
+    else:
+        ax.text(0.5, 0.5, "no E: no target reached", transform=ax.transAxes, ha="center", fontsize=8)
+
+
+def _plot_target(axes, per, med, paper, tgt, col) -> None:
+    """One target's lines: every scene's E (crosses outside IPI's domain), the medians, the paper's stars."""
+    sub = per[np.isclose(per["target"], tgt)]
+    scenes = list(dict.fromkeys(per["scene"]))
+    for ax, scene in zip(axes, scenes):
+        g = sub[sub["scene"] == scene]
+        ax.plot(g["L"], g["E_ipi"].where(g["ipi_domain"]), color=col, lw=1.2, label=f"Er_GP = {tgt:.1%}")
+        out = g[~g["ipi_domain"] & g["E_ipi"].notna()]
+        ax.plot(out["L"], out["E_ipi"], "x", color=col, ms=5)
+        ax.set_title(scene)
+    m = med[np.isclose(med["target"], tgt)]
+    label = f"{tgt:.1%}: median of {_members_text(m)}"
+    axes[len(scenes)].plot(m["L"], m["E_ipi"], color=col, lw=2, label=label)
+    axes[len(scenes) + 1].plot(m["L"], m["D_lsq"], color=col, lw=2, label=label)
+    pv = paper[(paper["quantity"] == "E_ipi") & np.isclose(paper["target"], tgt)]
+    axes[len(scenes)].plot(pv["L"], pv["value"], "*", color=col, ms=11, mec="k",
+                           label=f"paper, {tgt:.1%}" if len(pv) else None)
+
+
 def figure6_plot(table: pd.DataFrame, paper: pd.DataFrame, columns: int = 4):
     """Figure 6 per scene (one panel each: E of IPI per target, n < (L+1)^2 marked), then the medians.
 
@@ -308,48 +339,28 @@ def figure6_plot(table: pd.DataFrame, paper: pd.DataFrame, columns: int = 4):
     import matplotlib.pyplot as plt
 
     per, med = table[table["scene"] != MEDIAN], table[table["scene"] == MEDIAN]
-    scenes = list(dict.fromkeys(per["scene"]))
-    rows = -(-(len(scenes) + 2) // columns)
+    S = per["scene"].nunique()
+    rows = -(-(S + 2) // columns)
     fig, axes = plt.subplots(rows, columns, figsize=(3.3 * columns, 2.8 * rows), sharex=True, squeeze=False)
     axes = axes.ravel()
-    colours = ["tab:red", "tab:green", "tab:blue", "tab:purple", "tab:orange"]
-    targets = sorted(per["target"].unique())
-    for k, tgt in enumerate(targets):
-        col, sub = colours[k % len(colours)], per[np.isclose(per["target"], tgt)]
-        for ax, scene in zip(axes, scenes):
-            g = sub[sub["scene"] == scene]
-            ax.plot(g["L"], g["E_ipi"].where(g["ipi_domain"]), color=col, lw=1.2, label=f"Er_GP = {tgt:.1%}")
-            out = g[~g["ipi_domain"] & g["E_ipi"].notna()]
-            ax.plot(out["L"], out["E_ipi"], "x", color=col, ms=5)
-            ax.set_title(scene)
-        m = med[np.isclose(med["target"], tgt)]
-        label = f"{tgt:.1%}: median of {_members_text(m)}"
-        axes[len(scenes)].plot(m["L"], m["E_ipi"], color=col, lw=2, label=label)
-        axes[len(scenes) + 1].plot(m["L"], m["D_lsq"], color=col, lw=2, label=label)
-        pv = paper[(paper["quantity"] == "E_ipi") & np.isclose(paper["target"], tgt)]
-        axes[len(scenes)].plot(pv["L"], pv["value"], "*", color=col, ms=11, mec="k",
-                               label=f"paper, {tgt:.1%}" if len(pv) else None)
-    for ax in axes[: len(scenes) + 1]:  # logarithmic: E spans orders of magnitude across scenes and L
-        ax.set_ylabel("E (%), eq 40")
-        if any(np.any(np.asarray(line.get_ydata(), float) > 0) for line in ax.lines):
-            ax.set_yscale("log")
-        else:
-            ax.text(0.5, 0.5, "no E: no target reached", transform=ax.transAxes, ha="center", fontsize=8)
+    for k, tgt in enumerate(sorted(per["target"].unique())):
+        _plot_target(axes, per, med, paper, tgt, _COLOURS[k % len(_COLOURS)])
+    for ax in axes[: S + 1]:
+        _E_axis(ax)
     axes[0].plot([], [], "x", color="0.3", label="n < (L+1)^2 (outside IPI's domain)")
-    axes[len(scenes)].set_title("E: median, scenes valid at every L")
-    lsq = axes[len(scenes) + 1]
+    axes[S].set_title("E: median, scenes valid at every L")
+    lsq = axes[S + 1]
     lsq.set(title="least squares: median D_lsq", ylabel="100 (Er_LSQ - Er_GP) / Er_GP (%)")
     lsq.set_yscale("symlog", linthresh=1.0)
     lsq.axhline(0.0, color="k", lw=0.5)
-    for ax in axes[: len(scenes) + 2]:
+    for ax in axes[: S + 2]:
         ax.grid(alpha=0.3)
         ax.set_xlabel("L")
         ax.xaxis.set_tick_params(labelbottom=True)  # shared L axis, but panels above a removed one need labels
         ax.title.set_fontsize(9)
-    axes[0].legend(fontsize=6)
-    for ax in axes[len(scenes): len(scenes) + 2]:
+    for ax in (axes[0], axes[S], lsq):
         ax.legend(fontsize=6)
-    for ax in axes[len(scenes) + 2:]:
+    for ax in axes[S + 2:]:
         fig.delaxes(ax)
     fig.tight_layout()
     return fig
