@@ -250,11 +250,11 @@ PEAKS = {
     "figure5": Peak(535, 39),
     "sh_reference": Peak(360, 341),
     "sh_errors": Peak(1169, 1550),
-    "figure6": Peak(154, 4),
+    "figure6": Peak(192, 9),
     "samples_needed": Peak(100, 2),
     "sh_reference_error": Peak(97, 18),
     "rotation": Peak(378, 77),
-    "claims_sh": Peak(87, 1),
+    "claims_sh": Peak(137, 1),
     "claims": Peak(1, 1),
     "provenance": Peak(37, 1),
 }
