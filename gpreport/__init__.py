@@ -11,5 +11,6 @@ here computes a GP: that is :mod:`gpcore`, driven by :mod:`gpstudy`.
 - :mod:`gpreport.learning_claims` Sections 5.1-5.2 claims, with their spreads
 - :mod:`gpreport.figure5_ranking` the Figure 5 ranking judged per case over rotations
 - :mod:`gpreport.learning_plots`  eq 36, the Table 3 support rule, Figures 4 and 5
-- :mod:`gpreport.sh_tables`       Figure 6, sample counts, reference error, Section 5.3 claims
+- :mod:`gpreport.sh_tables`       Figure 6 (per scene, fixed-membership median), sample counts, reference error
+- :mod:`gpreport.sh_claims`       the Section 5.3 claims, per scene, with paired comparisons over rotations
 """

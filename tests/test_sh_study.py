@@ -11,7 +11,7 @@ import pytest
 from gpcore import kernels, metrics, sh, sh_gp, sh_lsq
 from gpcore.equirect import EquirectLookup, pixel_directions
 from gpcore.sphere import directions_from_angles, fibonacci_sphere
-from gpreport import claims, paper_values, sh_tables
+from gpreport import claims, paper_values, sh_claims, sh_tables
 from gpstudy import sh_study
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -191,15 +191,19 @@ def test_equirect_quadrature_is_exact_against_dense_qmc():
 
 
 # ----------------------------------------------------------------------------- driver and tables
-@pytest.fixture(scope="module")
-def toy_study():
-    """Two band-limited 'scenes', tiny lattice; one target no method reaches by n_max."""
+def two_scene_study():
+    """Two band-limited 'scenes' (the second one offset), lmax 5, three rotations."""
     c, f = band_limited(seed=5, band=5, lmax=5)
     d = np.zeros_like(c)
     d[0] = np.sqrt(4 * np.pi)
-    study = sh_study.SHStudy(KGD, 0.1, 5, sh_study.rotation_angles(1, 3), [f, lambda x: f(x) + 4.0],
-                             np.stack([c, c + 4 * d], axis=1), 1e-4)
-    res = sh_study.run_study(study, 20, 200, 0.2, [1e-12, 1e-3, 1e-2])
+    return sh_study.SHStudy(KGD, 0.1, 5, sh_study.rotation_angles(1, 3), [f, lambda x: f(x) + 4.0],
+                            np.stack([c, c + 4 * d], axis=1), 1e-4)
+
+
+@pytest.fixture(scope="module")
+def toy_study():
+    """The two-scene study on a tiny lattice; one target no method reaches by n_max."""
+    res = sh_study.run_study(two_scene_study(), 20, 200, 0.2, [1e-12, 1e-3, 1e-2])
     return res, ["a", "b"]
 
 
@@ -215,10 +219,27 @@ def test_run_study_reports_every_combination(toy_study):
     assert summary["status_counts"]["gp"]["above_n_max"] == int((res["status"][0] == 2).sum()) >= 10
 
 
+def test_run_study_keeps_er_per_rotation_at_the_gps_n(toy_study):
+    """er_at_gp_n_rotations (method, scene, rotation, L, target): its rotation mean is er_at_gp_n."""
+    res, _ = toy_study
+    rot = res["er_at_gp_n_rotations"]
+    assert rot.shape == (3, 2, 3, 5, 3)
+    np.testing.assert_array_equal(np.isnan(rot).all(axis=2), np.isnan(res["er_at_gp_n"]))
+    np.testing.assert_allclose(rot.mean(axis=2), res["er_at_gp_n"], rtol=0, atol=0, equal_nan=True)
+    assert np.all(np.isnan(rot[..., 0]))  # 1e-12 never reached: no n, no Er
+    # the values are the study's own per-rotation Er at that n, not copies of the mean
+    study = two_scene_study()
+    s, j, t = np.argwhere(res["status"][0] == 0)[0]
+    direct = study.evaluate_rotations(int(res["n_needed"][0, s, j, t]))  # (3, S, R, L)
+    np.testing.assert_allclose(rot[:, s, :, j, t], direct[:, s, :, j], rtol=1e-12)
+    assert np.ptp(direct[0, s, :, j]) > 0  # rotations differ: the axis carries information
+    np.testing.assert_allclose(study.evaluate(int(res["n_needed"][0, s, j, t])), direct.mean(axis=2), rtol=1e-12)
+
+
 def test_tables_keep_unreached_targets(toy_study):
     res, scenes = toy_study
     fig6 = sh_tables.figure6_table(res, scenes)
-    per = fig6[fig6["scene"] != "mean"]
+    per = fig6[fig6["scene"] != "median"]
     assert len(per) == 2 * 5 * 3 and len(fig6) == len(per) + 5 * 3
     unreached = per[per["target"] == 1e-12]
     assert (unreached["status"] == "above_n_max").all() and unreached["E_ipi"].isna().all()
@@ -226,14 +247,14 @@ def test_tables_keep_unreached_targets(toy_study):
     np.testing.assert_allclose(ok["E_ipi"], 100 * np.abs(ok["er_ipi"] - ok["er_gp"]) / ok["er_gp"])
     samples = sh_tables.samples_needed_table(res, scenes, [2, 5, 30])
     assert sorted(samples["L"].unique()) == [2, 5]  # degrees above lmax skipped
-    mean = samples[(samples["scene"] == "mean") & (samples["target"] == 1e-12)]
-    assert mean["n_gp"].isna().all() and (mean["status_gp"] == "0 of 2 found").all()
+    mean = samples[(samples["scene"] == sh_tables.SAMPLES_SUMMARY) & (samples["target"] == 1e-12)]
+    assert mean["n_gp"].isna().all() and (mean["status_gp"] == "0 of 2 reached").all()
     md = sh_tables.samples_markdown(samples, 20, 200)
-    assert ">200" in md and "0 of 2 found" in md
+    assert ">200" in md and "0 of 2 reached" in md
     rot = pd.DataFrame([{"L": 5, "rel_diff_eq35_vs_recursion": 1e-15, "rel_diff_eq35_vs_quadrature": 2e-15,
                          "ms_per_rotation_recursion": 2.0, "ms_per_rotation_eq35": 1.0}])
     paper = paper_values.figure6()
-    cl = sh_tables.sh_claims(fig6, samples, rot, paper)
+    cl = sh_claims.sh_claims(fig6, samples, rot, paper, res)
     assert set(cl["verdict"]) <= set(claims.VERDICTS)
     assert list(cl.columns) == claims.CLAIM_COLUMNS + ["note"]
     kinds = cl.set_index("claim")["comparison"]
@@ -246,7 +267,7 @@ def test_tables_keep_unreached_targets(toy_study):
     text = sh_tables.figure6_markdown(fig6, paper)
     assert "18.5" in text and "215" in text
     fig = sh_tables.figure6_plot(fig6, paper)
-    assert len(fig.axes) == 2
+    assert len(fig.axes) == len(scenes) + 2  # a panel per scene, then the medians of E and D_lsq
 
 
 def test_sh_claims_follow_the_paper_value_file(toy_study, tmp_path):
@@ -259,7 +280,7 @@ def test_sh_claims_follow_the_paper_value_file(toy_study, tmp_path):
     changed = text.replace("0.003,30,ipi,18.5", "0.003,4,ipi,20.5").replace(",30,ipi,", ",4,ipi,")
     changed = changed.replace("0.007,50,gp,3300", "0.007,50,gp,3600")
     (tmp_path / "figure6.csv").write_text(changed)
-    cl = sh_tables.sh_claims(fig6, samples, rot, paper_values.figure6(tmp_path / "figure6.csv")).set_index("claim")
+    cl = sh_claims.sh_claims(fig6, samples, rot, paper_values.figure6(tmp_path / "figure6.csv"), res).set_index("claim")
     assert cl.loc["figure6.E_ipi.L4.Er0.3%", "paper"] == 20.5 and "figure6.E_ipi.L30.Er0.3%" not in cl.index
     assert "figure6.E_grows_with_target.L4" in cl.index and "figure6.E_grows_with_target.L30" not in cl.index
     assert cl.loc["samples.gp.L50.Er0.7%", "paper"] == 3600
@@ -283,7 +304,9 @@ def test_smoke_workflow_produces_every_sh_output(tmp_path):
     for target in SH_TARGETS:
         assert (tmp_path / target).stat().st_size > 0, target
     fig6 = pd.read_csv(tmp_path / "reports/figure6.csv")
-    assert set(fig6["status"]) <= {"found", "below_n_min", "above_n_max", "none found"}
+    assert set(fig6["status"]) <= {"found", "below_n_min", "above_n_max", "median", "no fixed member"}
+    med = fig6[fig6["scene"] == "median"]
+    assert (med.groupby("target")["members"].nunique() == 1).all()  # one membership along L per target
     assert len(claims.read_claims([tmp_path / "reports/claims_sh.csv"]))
     ref = pd.read_csv(tmp_path / "reports/sh_reference_error.csv")
     assert (ref["ratio_to_smallest_target"] < 1e-2).all()
