@@ -6,12 +6,13 @@ scenes:
   studio:  {kind: studio}
 resolution: {width: 64, height: 32}
 value: luminance
+metrics: {clamp_quantile: 0.999, log_floor: 0.01}
 sampling:
   n: [100, 200]
   rotations: 2
 learning:
   kernels: [ks, kp0, kp1, kgd]
-  criteria: [mle, rmse]
+  criteria: [mle, rmse, rmse_clamped]
   noise_ratio_bounds: [0.001, 3.0]
   eval_resolution: {width: 32, height: 16}
   mean: gls

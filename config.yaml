@@ -20,13 +20,17 @@ resolution: {width: 1024, height: 512}
 # The scalar fed to the GP at each sample direction (paper: linear luminance).
 value: luminance
 
+# RMSE variants beside the paper's plain RMSE (not swamped by sources smaller than the sample spacing):
+# clamped at the scene's 99.9 % luminance quantile, and of log(Y + 0.01 median Y).
+metrics: {clamp_quantile: 0.999, log_floor: 0.01}
+
 sampling:
   n: [500, 1000, 2000, 4000]
   rotations: 5
 
 learning:
   kernels: [ks, kp0, kp1, kgd]
-  criteria: [mle, rmse]
+  criteria: [mle, rmse, rmse_clamped]
   noise_ratio_bounds: [0.001, 3.0]
   eval_resolution: {width: 128, height: 64}
   mean: gls

@@ -19,6 +19,17 @@ float or ``(k,)``.
 ``relative_rmse`` divides by the (weighted) RMS of the reference, so scenes of
 different brightness can be compared.
 
+Two variants that are not swamped by sources smaller than the sample spacing
+(a sun of a few pixels between the samples is missed by any reconstruction, and
+its squared error alone can make up the plain RMSE):
+
+* :func:`clamped_rmse`, the RMSE of ``min(f*, c) - min(f, c)`` with ``c`` a
+  high quantile of the scene's luminance (:func:`solid_angle_quantile`);
+* :func:`log_rmse`, the RMSE of ``log(max(f*, 0) + e) - log(max(f, 0) + e)``
+  with a floor ``e`` proportional to the scene's median luminance.
+
+:func:`scene_scales` gives a scene's ``c`` and ``e`` from its full-resolution map.
+
 For SH coefficients (Section 5.3): ``Er(L)`` of eq 39 (:func:`error_ratio_curves`,
 the ratio of squared norms over the first ``(L+1)^2`` coefficients, every ``L``
 from one prefix sum) and ``E`` of eq 40 (:func:`relative_error`).
@@ -26,9 +37,18 @@ from one prefix sum) and ``E`` of eq 40 (:func:`relative_error`).
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
-__all__ = ["rmse", "relative_rmse", "solid_angle_rmse", "prefix_sums", "error_ratio_curves", "relative_error"]
+__all__ = ["rmse", "relative_rmse", "solid_angle_rmse", "clamped_rmse", "log_rmse", "weighted_quantile",
+           "solid_angle_quantile", "SceneScales", "scene_scales", "DEFAULT_CLAMP_QUANTILE", "DEFAULT_LOG_FLOOR",
+           "prefix_sums", "error_ratio_curves", "relative_error"]
+
+#: defaults of the config's ``metrics.clamp_quantile`` and ``metrics.log_floor`` (the schema repeats them;
+#: tests/test_metrics.py checks that they agree)
+DEFAULT_CLAMP_QUANTILE = 0.999
+DEFAULT_LOG_FLOOR = 0.01
 
 
 def _prepare(estimate, reference, weights):
@@ -94,6 +114,109 @@ def relative_rmse(estimate, reference, weights=None):
     if np.any(scale == 0):
         raise ValueError("reference is identically zero: relative RMSE undefined")
     return _out(np.sqrt(_mean_square((est - ref) ** 2, w)) / scale)
+
+
+# ------------------------------------------------------------------ RMSE variants for small bright sources
+def _per_column(value, est, name):
+    """A scalar or one value per column of ``est`` (``(k,)``), shaped to broadcast against ``est``."""
+    a = np.asarray(value, dtype=np.float64)
+    cols = est.shape[1:] if est.ndim == 2 else ()
+    if a.ndim == 0 or (a.shape == cols and cols):
+        if not np.isfinite(a).all():
+            raise ValueError(f"{name} must be finite, got {value!r}")
+        return a
+    raise ValueError(f"{name} must be a scalar or have shape {cols} (one per column), got {a.shape}")
+
+
+def clamped_rmse(estimate, reference, clamp, weights=None):
+    """RMSE of the luminance clamped at ``c``: ``sqrt( mean_p (min(f*(p), c) - min(f(p), c))^2 )``.
+
+    ``c`` (``clamp``) is a scalar or one value per column of a ``(P, k)``
+    estimate, typically the scene's :func:`solid_angle_quantile` at 0.999
+    (:func:`scene_scales`): pixels brighter than ``c`` in both images count as
+    equal, so a source smaller than the sample spacing, which no interpolant of
+    the samples can place, contributes at most ``c^2`` per pixel instead of its
+    full peak. With ``c >= max(f*, f)`` it is :func:`rmse`. ``weights`` as there.
+    """
+    est, ref, w = _prepare(estimate, reference, weights)
+    c = _per_column(clamp, est, "clamp")
+    return _out(np.sqrt(_mean_square((np.minimum(est, c) - np.minimum(ref, c)) ** 2, w)))
+
+
+def log_rmse(estimate, reference, floor, weights=None):
+    """RMSE of log luminance: ``sqrt( mean_p (log(max(f*(p), 0) + e) - log(max(f(p), 0) + e))^2 )``.
+
+    ``e`` (``floor``, > 0) is a scalar or one value per column, typically
+    ``log_floor x`` the scene's solid-angle-weighted median luminance
+    (:func:`scene_scales`): it keeps dark pixels and negative predictions (an
+    interpolant overshoots next to a bright source; ``max(., 0)``) from
+    dominating. A relative measure: 0.1 is an error of about 10 % where
+    ``f >> e``, whatever the scene's brightness.
+    """
+    est, ref, w = _prepare(estimate, reference, weights)
+    e = _per_column(floor, est, "floor")
+    if np.any(e <= 0):
+        raise ValueError(f"floor must be > 0, got {floor!r}")
+    diff = np.log(np.maximum(est, 0.0) + e) - np.log(np.maximum(ref, 0.0) + e)
+    return _out(np.sqrt(_mean_square(diff**2, w)))
+
+
+def weighted_quantile(values, weights, q: float) -> float:
+    """The ``q`` quantile of ``values`` under ``weights``: the smallest ``v`` with ``W(values <= v) >= q W``.
+
+    ``W`` sums the weights (the lower inverse of the weighted distribution
+    function, no interpolation): ``q = 1`` is the largest value of positive
+    weight, ``q = 0.5`` the weighted median.
+    """
+    v = np.asarray(values, dtype=np.float64).reshape(-1)
+    w = np.asarray(weights, dtype=np.float64).reshape(-1)
+    if v.shape != w.shape or v.size == 0:
+        raise ValueError(f"values and weights must have the same non-zero size, got {v.size} and {w.size}")
+    if not (np.isfinite(v).all() and np.isfinite(w).all()) or np.any(w < 0) or not w.sum() > 0:
+        raise ValueError("values and weights must be finite, weights >= 0 and not all zero")
+    if not 0.0 <= q <= 1.0:
+        raise ValueError(f"quantile q must lie in [0, 1], got {q!r}")
+    order = np.argsort(v, kind="stable")
+    cum = np.cumsum(w[order])
+    i = int(np.searchsorted(cum, q * cum[-1], side="left"))
+    return float(v[order][min(i, v.size - 1)])
+
+
+def solid_angle_quantile(image, q: float) -> float:
+    """The ``q`` quantile of an ``(H, W)`` equirect map, each pixel weighted by its solid angle."""
+    from .equirect import pixel_solid_angles
+
+    img = np.asarray(image, dtype=np.float64)
+    if img.ndim != 2:
+        raise ValueError(f"image must be an (H, W) map, got shape {img.shape}")
+    return weighted_quantile(img, pixel_solid_angles(*img.shape), q)
+
+
+@dataclass(frozen=True)
+class SceneScales:
+    """A scene's ``clamp`` (``c`` of :func:`clamped_rmse`) and ``log_floor`` (``e`` of :func:`log_rmse`)."""
+
+    clamp: float
+    log_floor: float
+
+
+def scene_scales(image, clamp_quantile: float = DEFAULT_CLAMP_QUANTILE,
+                 log_floor: float = DEFAULT_LOG_FLOOR) -> SceneScales:
+    """``c = Q_q(Y)`` and ``e = log_floor x Q_0.5(Y)`` of a scene's map (:func:`solid_angle_quantile`).
+
+    ``image`` is the scene's full-resolution ``(H, W)`` luminance map, so that
+    ``c`` and ``e`` do not depend on the grid an RMSE is evaluated on;
+    ``0.5 < clamp_quantile <= 1`` (1: the peak, no clamping), ``log_floor > 0``.
+    A map whose median is not positive has no log floor: ``ValueError``.
+    """
+    if not 0.5 < clamp_quantile <= 1.0:
+        raise ValueError(f"clamp_quantile must satisfy 0.5 < q <= 1, got {clamp_quantile!r}")
+    if not log_floor > 0:
+        raise ValueError(f"log_floor must be > 0, got {log_floor!r}")
+    median = solid_angle_quantile(image, 0.5)
+    if not median > 0:
+        raise ValueError(f"the map's median is {median:g}: the log RMSE floor log_floor x median must be > 0")
+    return SceneScales(solid_angle_quantile(image, clamp_quantile), float(log_floor) * median)
 
 
 # ------------------------------------------------------------------ SH coefficient errors (eqs 39, 40)

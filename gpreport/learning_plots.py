@@ -172,15 +172,21 @@ def tonemap(img, white):
     return np.clip(np.asarray(img) / white, 0.0, 1.0) ** (1 / 2.2)
 
 
-def figure5_figure(reference, X, images, scene, n):
-    """(a) original, (b)-(e) reconstructions with RMSE, (f) sample pattern in red; one tone map for all."""
+def figure5_figure(reference, X, images, scene, n, clamp_quantile):
+    """(a) original, (b)-(e) reconstructions with their RMSEs, (f) sample pattern in red; one tone map for all.
+
+    ``images``: kernel -> ``{"image", "rmse", "rmse_sa", "rmse_clamped", "param", "value", "noise_ratio"}``;
+    each panel states the paper's RMSE (plain, and solid-angle weighted) and the RMSE clamped at the
+    scene's ``clamp_quantile`` luminance quantile.
+    """
     white = float(np.quantile(reference, 0.995))
     extent = (0, 360, 180, 0)
-    fig, axes = plt.subplots(2, 3, figsize=(12, 5.4))
+    fig, axes = plt.subplots(2, 3, figsize=(12, 5.6))
     panels = [("(a) original", reference)] + [
-        (f"({'bcde'[i]}) {k} ({p} = {v:.3g}, " + r"$\sigma'_n$" + f" = {sn:.3g})\n"
-         f"RMSE {e:.4g} (solid angle {esa:.4g})", img)
-        for i, (k, (img, e, esa, p, v, sn)) in enumerate(images.items())
+        (f"({'bcde'[i]}) {k} ({im['param']} = {im['value']:.3g}, " + r"$\sigma'_n$" + f" = {im['noise_ratio']:.3g})\n"
+         f"RMSE (paper) {im['rmse']:.4g}, solid angle {im['rmse_sa']:.4g}\n"
+         f"clamped RMSE {im['rmse_clamped']:.4g}", im["image"])
+        for i, (k, im) in enumerate(images.items())
     ]
     for ax, (title, img) in zip(axes.flat, panels):
         ax.imshow(tonemap(img, white), cmap="gray", extent=extent, vmin=0, vmax=1, interpolation="nearest")
@@ -192,6 +198,7 @@ def figure5_figure(reference, X, images, scene, n):
     ax.scatter(np.degrees(phi), np.degrees(theta), s=0.3, color="r")
     ax.set_title(f"(f) sample pattern (N = {n})", fontsize=7)
     ax.set_xticks([]), ax.set_yticks([])
-    fig.suptitle(f"Figure 5: {scene}, N = {n}, Table 3 hyperparameters", fontsize=10)
+    fig.suptitle(f"Figure 5: {scene}, N = {n}, Table 3 hyperparameters; clamped RMSE: both images clamped at "
+                 f"the scene's {100 * clamp_quantile:g} % luminance quantile", fontsize=10)
     fig.tight_layout()
     return fig

@@ -5,10 +5,14 @@ set ``R_r x_i`` -- lives, in the base frame, on the *same* points ``x_i``
 (rotations preserve distances), so one factorisation serves all of them
 (:class:`gpstudy.evaluator.SharedEvaluator`). :class:`Datasets` holds the
 ``D`` datasets (targets ``(n, D)``, rotation and ``(scene, r)`` label per
-dataset) and, for the RMSE criterion, the world pixel directions of an
-equirect evaluation grid, the reference (each dataset's scene there) and the
-pixel solid angles. :func:`load_sample_sets` builds it from the sample files,
-which name their own datasets (:func:`read_sample_file`).
+dataset) and, for the RMSE criteria, the world pixel directions of an
+equirect evaluation grid, the reference (each dataset's scene there), the
+pixel solid angles and each dataset's scene scales (the clamp of
+:func:`gpcore.metrics.clamped_rmse` and the floor of
+:func:`gpcore.metrics.log_rmse`, from the scene's full-resolution map, so that
+learning, reconstruction and Figure 5 measure alike).
+:func:`load_sample_sets` builds it from the sample files, which name their own
+datasets (:func:`read_sample_file`).
 """
 
 from __future__ import annotations
@@ -18,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from gpcore.equirect import EquirectLookup, pixel_directions, pixel_solid_angles
+from gpcore.metrics import DEFAULT_CLAMP_QUANTILE, DEFAULT_LOG_FLOOR, scene_scales
 from gpcore.sphere import check_unit_vectors, fibonacci_sphere
 
 __all__ = ["Datasets", "SAMPLE_FIELDS", "eval_grid", "load_sample_sets", "read_sample_file"]
@@ -31,7 +36,9 @@ class Datasets:
     dataset ``d`` observed at world directions ``X @ rotations[d].T``;
     ``labels``: one ``(scene, r)`` per dataset. Optional (all or none):
     ``eval_dirs`` (P, 3) world pixel directions, ``reference`` (P, D) the
-    scene of each dataset there, ``weights`` (P,) pixel solid angles.
+    scene of each dataset there, ``weights`` (P,) pixel solid angles,
+    ``clamp`` and ``log_floor`` (D,) the scale constants of each dataset's
+    scene (:func:`gpcore.metrics.scene_scales`).
     """
 
     X: np.ndarray
@@ -41,6 +48,8 @@ class Datasets:
     eval_dirs: np.ndarray | None = None
     reference: np.ndarray | None = None
     weights: np.ndarray | None = None
+    clamp: np.ndarray | None = None
+    log_floor: np.ndarray | None = None
 
     def __post_init__(self):
         X = check_unit_vectors(self.X, "X")
@@ -60,9 +69,9 @@ class Datasets:
         if spread.any():
             bad = [self.labels[d] for d in np.flatnonzero(spread)]
             raise ValueError(f"dataset(s) {bad} are constant: the profiled likelihood (eq 25) is unbounded")
-        given = [a is not None for a in (self.eval_dirs, self.reference, self.weights)]
+        given = [a is not None for a in (self.eval_dirs, self.reference, self.weights, self.clamp, self.log_floor)]
         if any(given) and not all(given):
-            raise ValueError("eval_dirs, reference and weights go together: give all three or none")
+            raise ValueError("eval_dirs, reference, weights, clamp and log_floor go together: give all or none")
         if all(given):
             P = check_unit_vectors(self.eval_dirs, "eval_dirs")
             ref = np.asarray(self.reference, dtype=np.float64)
@@ -71,6 +80,10 @@ class Datasets:
                 raise ValueError(f"reference must be finite with shape ({len(P)}, {D}), got {ref.shape}")
             if w.shape != (len(P),) or not np.isfinite(w).all() or np.any(w < 0):
                 raise ValueError(f"weights must be finite, >= 0, shape ({len(P)},), got {w.shape}")
+            for name in ("clamp", "log_floor"):
+                a = np.asarray(getattr(self, name), dtype=np.float64)
+                if a.shape != (D,) or not np.isfinite(a).all() or (name == "log_floor" and np.any(a <= 0)):
+                    raise ValueError(f"{name} must be finite (log_floor > 0) with shape ({D},), got {a.shape}")
 
     @property
     def n(self) -> int:
@@ -80,11 +93,20 @@ class Datasets:
     def has_rmse(self) -> bool:
         return self.eval_dirs is not None
 
+    def scales_by_scene(self) -> dict:
+        """``{scene: {"clamp": c, "log_floor": e}}``: the scene scales the datasets carry (RMSE data only)."""
+        if not self.has_rmse:
+            raise ValueError("the datasets carry no RMSE data, hence no scene scales")
+        return {s: {"clamp": float(self.clamp[d]), "log_floor": float(self.log_floor[d])}
+                for d, (s, _) in enumerate(self.labels)}
+
     def subset(self, columns) -> "Datasets":
         """The datasets ``columns`` only (e.g. one scene and rotation for Figure 4)."""
         c = list(columns)
+        per = {k: None if getattr(self, k) is None else np.asarray(getattr(self, k))[..., c]
+               for k in ("reference", "clamp", "log_floor")}
         return Datasets(self.X, self.targets[:, c], self.rotations[c], [self.labels[i] for i in c],
-                        self.eval_dirs, None if self.reference is None else self.reference[:, c], self.weights)
+                        self.eval_dirs, weights=self.weights, **per)
 
 
 def eval_grid(resolution) -> tuple[np.ndarray, np.ndarray]:
@@ -121,7 +143,8 @@ def read_sample_file(path) -> dict:
     return rec
 
 
-def load_sample_sets(paths, maps=None, resolution=None) -> Datasets:
+def load_sample_sets(paths, maps=None, resolution=None, clamp_quantile=DEFAULT_CLAMP_QUANTILE,
+                     log_floor=DEFAULT_LOG_FLOOR) -> Datasets:
     """Datasets from sample files (:func:`read_sample_file`), one per file, in the order of ``paths``.
 
     Each dataset is labelled ``(scene, r)`` by its file's own fields, so the
@@ -130,8 +153,12 @@ def load_sample_sets(paths, maps=None, resolution=None) -> Datasets:
     (the shared base frame the learner relies on) and that no two files hold
     the same dataset. With ``maps`` (scene name -> (H, W) value map) and
     ``resolution``, adds the RMSE reference: each dataset's scene looked up
-    (bilinear, :class:`gpcore.equirect.EquirectLookup`) at the pixel centres;
-    a file whose scene has no map then fails, naming the file.
+    (bilinear, :class:`gpcore.equirect.EquirectLookup`) at the pixel centres,
+    and each scene's ``clamp`` and ``log_floor`` from its full map
+    (:func:`gpcore.metrics.scene_scales` with ``clamp_quantile`` and
+    ``log_floor``: the config's ``metrics`` block); a file whose scene has no
+    map then fails, naming the file, and so does a scene whose map has no
+    positive median (naming the scene).
     """
     if not len(paths):
         raise ValueError("paths: need at least one sample file")
@@ -157,6 +184,17 @@ def load_sample_sets(paths, maps=None, resolution=None) -> Datasets:
     extra = {}
     if maps is not None:
         P, w = eval_grid(resolution)
-        values = {s: EquirectLookup(maps[s])(P) for s in {s for s, _ in labels}}
-        extra = dict(eval_dirs=P, weights=w, reference=np.column_stack([values[s] for s, _ in labels]))
+        scenes = sorted({s for s, _ in labels})
+        values = {s: EquirectLookup(maps[s])(P) for s in scenes}
+        scales = {s: _scales_of(s, maps[s], clamp_quantile, log_floor) for s in scenes}
+        extra = dict(eval_dirs=P, weights=w, reference=np.column_stack([values[s] for s, _ in labels]),
+                     clamp=np.array([scales[s].clamp for s, _ in labels]),
+                     log_floor=np.array([scales[s].log_floor for s, _ in labels]))
     return Datasets(base, np.column_stack(targets), np.stack(rotations), labels, **extra)
+
+
+def _scales_of(scene, image, clamp_quantile, log_floor):
+    try:
+        return scene_scales(image, clamp_quantile, log_floor)
+    except ValueError as exc:
+        raise ValueError(f"scene {scene!r}: {exc}") from None

@@ -5,8 +5,11 @@ or ``sg``) is the same for every dataset of a :class:`gpstudy.datasets.Datasets`
 (one base point set), so one guarded Cholesky serves them all.
 :class:`SharedEvaluator` gives, at a batch of points, every dataset's profiled
 log likelihood (eq 25, :func:`gpcore.likelihood.profiled_log_likelihood_from_whitened`)
-and, where asked, the plain and the solid-angle-weighted RMSE of the
-reconstruction (eq 13). The chordal distance matrix is computed once; ``K(v)``
+and, where asked, four RMSEs of one reconstruction (eq 13) on the evaluation
+grid: the plain (the paper's) and the solid-angle-weighted RMSE, the clamped
+RMSE (:func:`gpcore.metrics.clamped_rmse`) and the log RMSE
+(:func:`gpcore.metrics.log_rmse`), the last two with each dataset's scene
+scales (``Datasets.clamp``, ``Datasets.log_floor``). The chordal distance matrix is computed once; ``K(v)``
 once per ``v`` of a batch.
 
 Reconstruction in the base frame: dataset ``(s, r)`` observes ``f_s(R_r x_i)``,
@@ -29,13 +32,14 @@ import numpy as np
 from gpcore import kernels as _kernels
 from gpcore.likelihood import profiled_log_likelihood_from_whitened
 from gpcore.linalg import CholeskyError, ShiftedTridiagonal, guarded_cholesky
+from gpcore.metrics import clamped_rmse, log_rmse
 from gpcore.metrics import rmse as _rmse
 from gpcore.regression import check_mean, whitened_residuals
 from gpcore.sphere import chordal_distances
 
 from .datasets import Datasets
 
-__all__ = ["PointValues", "SharedEvaluator"]
+__all__ = ["PointValues", "SharedEvaluator", "RMSE_FIELDS"]
 
 # Row blocks of the kernel matrices (gpcore.kernels.kernel_matrix), in kernel values.
 # The cross-kernel product K* @ alpha may round differently with other blocks, so its
@@ -46,6 +50,9 @@ _KERNEL_BLOCK = _PRODUCT_BLOCK // 4
 #: the steps of SharedEvaluator.seconds
 STEPS = ("kernel", "factor", "solves", "rmse")
 
+#: the RMSEs of a PointValues, all of the same prediction
+RMSE_FIELDS = ("rmse", "rmse_sa", "rmse_clamped", "rmse_log")
+
 
 # ------------------------------------------------------------------ evaluation
 @dataclass
@@ -53,7 +60,8 @@ class PointValues:
     """Objectives of every dataset at one hyperparameter point.
 
     ``ll`` (D,) profiled log likelihood (eq 25; ``-inf`` if the factorisation
-    failed), ``rmse``/``rmse_sa`` (D,) plain and solid-angle-weighted RMSE or
+    failed), ``rmse``/``rmse_sa``/``rmse_clamped``/``rmse_log`` (D,) plain,
+    solid-angle-weighted, clamped and log RMSE (:data:`RMSE_FIELDS`), or
     ``None`` when not asked; ``relative_jitter`` of the guarded Cholesky;
     ``seconds`` of wall time spent on the point, with an equal share of each
     step it shared with other points (``K(v)``, the tridiagonal form, the RMSE
@@ -65,6 +73,8 @@ class PointValues:
     ll: np.ndarray
     rmse: np.ndarray | None = None
     rmse_sa: np.ndarray | None = None
+    rmse_clamped: np.ndarray | None = None
+    rmse_log: np.ndarray | None = None
     relative_jitter: float = 0.0
     failed: bool = False
     seconds: float = 0.0
@@ -210,7 +220,8 @@ class SharedEvaluator:
         except CholeskyError:
             failed = PointValues(v, sn, np.full(D, -np.inf), failed=True)
             if with_rmse:
-                failed.rmse = failed.rmse_sa = np.full(D, np.inf)
+                for f in RMSE_FIELDS:
+                    setattr(failed, f, np.full(D, np.inf))
             return failed, None
         with self._timer("solves", [i]):
             w = whitened_residuals(fact, self.data.targets, self.mean)  # one half solve for eq 25 and alpha
@@ -236,12 +247,11 @@ class SharedEvaluator:
         return fact
 
     def _rmse_pass(self, kern, alphas, out):
-        """Eq 13 at the rotated eval grid for every (noise ratio, dataset) of one ``v``."""
+        """Eq 13 at the rotated eval grid for every (noise ratio, dataset) of one ``v``; its four RMSEs."""
         self.rmse_passes += 1
         data, keys = self.data, list(alphas)
         D = data.targets.shape[1]
-        rm = {i: np.empty(D) for i in keys}
-        rs = {i: np.empty(D) for i in keys}
+        errors = {(i, f): np.empty(D) for i in keys for f in RMSE_FIELDS}
         for members, pixels, cross in zip(self._groups, self._pixels, self._cross):
             A = np.concatenate([alphas[i][0][:, members] for i in keys], axis=1)
             if cross is None:
@@ -249,11 +259,18 @@ class SharedEvaluator:
             else:
                 pred = _kernels.kernel_matrix(kern, distances=cross, right=A, block_elements=_PRODUCT_BLOCK)
             pred += np.concatenate([alphas[i][1][members] for i in keys])
-            ref = np.tile(data.reference[:, members], len(keys))
-            e, e_sa = _rmse(pred, ref), _rmse(pred, ref, data.weights)
+            e = _prediction_errors(pred, data, members, len(keys))
             m = len(members)
             for j, i in enumerate(keys):
-                rm[i][members] = e[j * m : (j + 1) * m]
-                rs[i][members] = e_sa[j * m : (j + 1) * m]
-        for i in keys:
-            out[i].rmse, out[i].rmse_sa = rm[i], rs[i]
+                for f in RMSE_FIELDS:
+                    errors[i, f][members] = e[f][j * m : (j + 1) * m]
+        for (i, f), values in errors.items():
+            setattr(out[i], f, values)
+
+
+def _prediction_errors(pred, data, members, copies) -> dict:
+    """The :data:`RMSE_FIELDS` of ``pred`` (P, copies x len(members)): ``copies`` blocks of the datasets ``members``."""
+    ref = np.tile(data.reference[:, members], copies)
+    clamp, floor = np.tile(data.clamp[members], copies), np.tile(data.log_floor[members], copies)
+    return {"rmse": _rmse(pred, ref), "rmse_sa": _rmse(pred, ref, data.weights),
+            "rmse_clamped": clamped_rmse(pred, ref, clamp), "rmse_log": log_rmse(pred, ref, floor)}

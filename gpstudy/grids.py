@@ -11,8 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .evaluator import SharedEvaluator
-from .learning import CRITERIA
+from .evaluator import RMSE_FIELDS, SharedEvaluator
+from .learning import CRITERIA, RMSE_CRITERIA
 
 __all__ = ["grid_evaluate", "parabolic_minimum", "support_profile", "grid_around"]
 
@@ -21,7 +21,8 @@ def grid_evaluate(evaluator: SharedEvaluator, values, noise_ratios, with_rmse=Tr
     """Every dataset's objectives on the product grid ``values x noise_ratios``.
 
     Returns ``v (a,), noise_ratio (b,)``, ``ll (a, b, D)`` (eq 25) and, with
-    ``with_rmse``, ``rmse``/``rmse_sa (a, b, D)``; ``relative_jitter (a, b)``.
+    ``with_rmse``, each of ``RMSE_FIELDS`` (``rmse``, ``rmse_sa``, ... ``(a, b, D)``);
+    ``relative_jitter (a, b)``.
     One ``K(v)`` and one cross-kernel pass per value of ``values``;
     ``progress(i, a)`` is called after row ``i`` of ``a``.
     """
@@ -33,15 +34,14 @@ def grid_evaluate(evaluator: SharedEvaluator, values, noise_ratios, with_rmse=Tr
     out = {"v": v, "noise_ratio": s, "ll": np.empty((v.size, s.size, D)),
            "relative_jitter": np.empty((v.size, s.size))}
     if with_rmse:
-        out["rmse"] = np.empty((v.size, s.size, D))
-        out["rmse_sa"] = np.empty((v.size, s.size, D))
+        out.update({f: np.empty((v.size, s.size, D)) for f in RMSE_FIELDS})
     for i, vi in enumerate(v):
         row = evaluator.evaluate([(vi, sj) for sj in s], [with_rmse] * s.size)
         for j, pv in enumerate(row):
             out["ll"][i, j] = pv.ll
             out["relative_jitter"][i, j] = pv.relative_jitter
-            if with_rmse:
-                out["rmse"][i, j], out["rmse_sa"][i, j] = pv.rmse, pv.rmse_sa
+            for f in RMSE_FIELDS if with_rmse else ():
+                out[f][i, j] = getattr(pv, f)
         if progress is not None:
             progress(i + 1, v.size)
     return out
@@ -81,16 +81,17 @@ def support_profile(evaluator: SharedEvaluator, supports, noise_ratios, criteria
     over ``ln sn'`` is refined by a parabola through the best grid point and
     its neighbours (:func:`parabolic_minimum`). Returns per criterion ``c``:
     ``{c}_noise_ratio`` and ``{c}_best`` of shape ``(len(supports), D)`` (eq 25
-    for ``mle``, maximised; plain RMSE for ``rmse``), plus the raw grid.
+    for ``mle``, maximised; the RMSE of that name for ``rmse`` and
+    ``rmse_clamped``), plus the raw grid.
     """
     s = np.asarray(noise_ratios, dtype=np.float64)
     lns = np.log(s)
     if s.size >= 3 and not np.allclose(np.diff(lns), lns[1] - lns[0], rtol=1e-9, atol=0):
         raise ValueError("noise_ratios must be log-spaced (equal steps in ln) for the parabolic refinement")
-    grid = grid_evaluate(evaluator, supports, s, with_rmse="rmse" in criteria)
+    grid = grid_evaluate(evaluator, supports, s, with_rmse=bool(set(RMSE_CRITERIA) & set(criteria)))
     out = dict(grid)
     for c in criteria:
-        y = -grid["ll"] if c == "mle" else grid["rmse"]  # (a, b, D): minimise over axis 1
+        y = -grid["ll"] if c == "mle" else grid[c]  # (a, b, D): minimise over axis 1
         x_min, y_min = parabolic_minimum(lns, np.moveaxis(y, 1, 0))
         out[f"{c}_noise_ratio"] = np.exp(x_min)
         out[f"{c}_best"] = -y_min if c == "mle" else y_min

@@ -5,7 +5,7 @@
 (:mod:`gpstudy.search`): a coarse grid evaluated for everyone, then compass
 polls whose union is de-duplicated and evaluated once per round, everything
 memoised. One evaluation is one guarded Cholesky of ``K(v) + sn'^2 I`` that
-gives the objectives of *all* datasets of the ``(kernel, N)`` and both criteria
+gives the objectives of *all* datasets of the ``(kernel, N)`` and every criterion
 (:class:`gpstudy.evaluator.SharedEvaluator`, wrapped for the search by
 :class:`LatticeObjectives`): the criteria are the search's groups, the
 datasets its columns. Bounds: ``kernel.bounds`` for ``v``,
@@ -22,8 +22,12 @@ flat near its optimum.
 Criteria. ``mle`` maximises the profiled likelihood (eq 25). ``rmse``
 minimises the plain pixel RMSE (the paper's image RMSE) between the reference
 -- the scene at the pixel centres of the ``learning.eval_resolution`` equirect
-grid -- and the eq 13 reconstruction there; the solid-angle-weighted RMSE is
-reported beside it. Default evaluation grid 128 x 64 = 8192 pixels: twice the
+grid -- and the eq 13 reconstruction there; ``rmse_clamped`` minimises the
+RMSE of the same reconstruction with both images clamped at the scene's
+luminance quantile ``metrics.clamp_quantile`` (:func:`gpcore.metrics.clamped_rmse`),
+which a source smaller than the sample spacing no longer dominates. Every RMSE
+point gives all of them at once (and the solid-angle-weighted and the log RMSE,
+reported beside them): the criteria share each prediction. Default evaluation grid 128 x 64 = 8192 pixels: twice the
 largest N, pixel spacing 2.8 deg at the equator against 3.2 deg between N =
 4000 samples, so the RMSE sees the reconstruction *between* the samples; a
 finer grid costs proportionally more per RMSE evaluation.
@@ -61,11 +65,12 @@ from gpcore import kernels as _kernels
 from gpcore.likelihood import profiled_log_likelihood_from_factor
 from gpcore.linalg import CholeskyError, guarded_cholesky
 
-from .evaluator import SharedEvaluator
+from .evaluator import RMSE_FIELDS, SharedEvaluator
 from .search import Lattice, lattice_search
 
 __all__ = [
     "CRITERIA",
+    "RMSE_CRITERIA",
     "RECORD_FIELDS",
     "LatticeObjectives",
     "LearningResult",
@@ -74,7 +79,10 @@ __all__ = [
     "parameter_flags",
 ]
 
-CRITERIA = ("mle", "rmse")
+CRITERIA = ("mle", "rmse", "rmse_clamped")
+
+#: the criteria evaluated on the eval grid (an RMSE of the eq 13 prediction: the PointValues field of that name)
+RMSE_CRITERIA = ("rmse", "rmse_clamped")
 
 #: fields every result record carries (and the table scripts check)
 RECORD_FIELDS = ("kernel", "n", "scene", "r", "criterion", "param", "value", "noise_ratio",
@@ -92,19 +100,20 @@ class LearningResult:
     points: dict = field(repr=False, default_factory=dict)
 
     def memo_arrays(self) -> dict:
-        """Evaluated points as arrays: ``v, noise_ratio, ll (m, D), rmse, rmse_sa (NaN = not evaluated)``."""
+        """Evaluated points as arrays: ``v, noise_ratio, ll (m, D)`` and each of ``RMSE_FIELDS`` (NaN = not evaluated)."""
         pts = list(self.points.values())
         D = len(pts[0].ll) if pts else 0
         nan = np.full(D, np.nan)
-        return {
+        out = {
             "v": np.array([p.v for p in pts]),
             "noise_ratio": np.array([p.noise_ratio for p in pts]),
             "ll": np.array([p.ll for p in pts]).reshape(len(pts), D),
-            "rmse": np.array([nan if p.rmse is None else p.rmse for p in pts]).reshape(len(pts), D),
-            "rmse_sa": np.array([nan if p.rmse_sa is None else p.rmse_sa for p in pts]).reshape(len(pts), D),
-            "rmse_evaluated": np.array([p.rmse is not None for p in pts], dtype=bool),
-            "relative_jitter": np.array([p.relative_jitter for p in pts]),
         }
+        for f in RMSE_FIELDS:
+            out[f] = np.array([nan if getattr(p, f) is None else getattr(p, f) for p in pts]).reshape(len(pts), D)
+        out["rmse_evaluated"] = np.array([p.rmse is not None for p in pts], dtype=bool)
+        out["relative_jitter"] = np.array([p.relative_jitter for p in pts])
+        return out
 
 
 class LatticeObjectives:
@@ -112,10 +121,11 @@ class LatticeObjectives:
 
     A lattice index (or the off-lattice point of a polish) is ``(ln v, ln sn')``
     on ``lattice``. Called with ``{point: set(criteria)}``, it evaluates every
-    point in one :meth:`SharedEvaluator.evaluate` call (RMSEs where ``rmse`` is
-    asked) and returns ``{(point, criterion): values over the datasets}``:
-    ``-ll`` for ``mle`` (the search minimises) and the plain RMSE for ``rmse``
-    wherever the evaluator computed it. ``points`` keeps the
+    point in one :meth:`SharedEvaluator.evaluate` call (RMSEs where a criterion
+    of :data:`RMSE_CRITERIA` is asked) and returns ``{(point, criterion):
+    values over the datasets}``: ``-ll`` for ``mle`` (the search minimises) and
+    the RMSE of that name for ``rmse`` and ``rmse_clamped`` wherever the
+    evaluator computed the RMSEs (all of one prediction). ``points`` keeps the
     :class:`PointValues` of every point by lattice point; a point evaluated
     again without RMSEs keeps those it had.
     """
@@ -131,16 +141,19 @@ class LatticeObjectives:
     def __call__(self, requests) -> dict:
         keys = list(requests)
         xy = self.hyperparameters(np.array(keys))
-        vals = self.evaluator.evaluate([tuple(p) for p in xy], ["rmse" in requests[k] for k in keys])
+        asked = [bool(set(RMSE_CRITERIA) & set(requests[k])) for k in keys]
+        vals = self.evaluator.evaluate([tuple(p) for p in xy], asked)
         out = {}
         for k, pv in zip(keys, vals):
             old = self.points.get(k)
             if old is not None and old.rmse is not None and pv.rmse is None:
-                pv.rmse, pv.rmse_sa = old.rmse, old.rmse_sa
+                for f in RMSE_FIELDS:
+                    setattr(pv, f, getattr(old, f))
             self.points[k] = pv
             out[(k, "mle")] = -pv.ll
             if pv.rmse is not None:
-                out[(k, "rmse")] = pv.rmse
+                for c in RMSE_CRITERIA:
+                    out[(k, c)] = getattr(pv, c)
         return out
 
 
@@ -150,7 +163,8 @@ def learn(evaluator: SharedEvaluator, criteria=CRITERIA, *, bounds=None, noise_r
     """Learn ``(v, sn')`` per dataset by each criterion, sharing every factorisation.
 
     ``criteria``: ``"mle"`` maximises eq 25, ``"rmse"`` minimises the plain pixel
-    RMSE of eq 13 on the evaluation grid. ``bounds``: ``(low, high)`` of ``v``
+    RMSE of eq 13 on the evaluation grid, ``"rmse_clamped"`` its clamped RMSE
+    (:func:`gpcore.metrics.clamped_rmse` with the datasets' ``clamp``). ``bounds``: ``(low, high)`` of ``v``
     (default ``kernels.DEFAULT_BOUNDS``); ``noise_ratio_bounds`` likewise.
     ``grid`` coarse points per axis (int or pair), ``levels`` step halvings
     (an int, or one per criterion): the final lattice step is
@@ -173,8 +187,9 @@ def learn(evaluator: SharedEvaluator, criteria=CRITERIA, *, bounds=None, noise_r
     bad = [c for c in criteria if c not in CRITERIA]
     if bad or not criteria:
         raise ValueError(f"criteria must be a non-empty subset of {CRITERIA}, got {criteria}")
-    if "rmse" in criteria and not evaluator.data.has_rmse:
-        raise ValueError("criterion 'rmse' needs datasets with eval_dirs/reference")
+    grid_criteria = [c for c in criteria if c in RMSE_CRITERIA]
+    if grid_criteria and not evaluator.data.has_rmse:
+        raise ValueError(f"criteria {grid_criteria} need datasets with eval_dirs/reference")
     name, param = evaluator.kernel_name, evaluator.param
     lo, hi = bounds if bounds is not None else _kernels.DEFAULT_BOUNDS[name][param]
     nlo, nhi = noise_ratio_bounds
@@ -240,8 +255,7 @@ def _record(ev, objectives, res, flat_rtol, ll_white, white_noise_nats) -> dict:
         "param": ev.param, "value": v, "noise_ratio": sn,
         "objective": float(-res.value if crit == "mle" else res.value),
         "log_likelihood": float(pv.ll[d]),
-        "rmse": None if pv.rmse is None else float(pv.rmse[d]),
-        "rmse_sa": None if pv.rmse_sa is None else float(pv.rmse_sa[d]),
+        **{f: None if getattr(pv, f) is None else float(getattr(pv, f)[d]) for f in RMSE_FIELDS},
         "polls": int(res.polls), "evaluations": float(res.evaluations), "seconds": float(res.seconds),
         "rounds": int(res.rounds), "converged": bool(res.converged), "polished": bool(res.polished),
         "at_lower": at_lower, "at_upper": at_upper,
@@ -309,6 +323,7 @@ def check_records(records, source="results") -> list:
                 raise ValueError(f"{where}: field {f!r} must map {rec['param']!r} and 'noise_ratio' to flags")
         if rec["criterion"] not in CRITERIA:
             raise ValueError(f"{where}: unknown criterion {rec['criterion']!r}")
-        if rec["criterion"] == "rmse" and not _is_finite_number(rec.get("rmse")):
-            raise ValueError(f"{where}: an RMSE record needs a finite 'rmse', got {rec.get('rmse')!r}")
+        crit = rec["criterion"]
+        if crit in RMSE_CRITERIA and not _is_finite_number(rec.get(crit)):
+            raise ValueError(f"{where}: a {crit!r} record needs a finite {crit!r}, got {rec.get(crit)!r}")
     return records

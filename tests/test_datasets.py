@@ -10,6 +10,7 @@ import pytest
 
 from gpcore import sphere
 from gpcore.equirect import EquirectLookup, pixel_directions
+from gpcore.metrics import scene_scales
 from gpstudy.datasets import SAMPLE_FIELDS, eval_grid, load_sample_sets, read_sample_file
 
 N, SEED = 60, 5
@@ -102,3 +103,30 @@ def test_the_sample_fields_are_what_the_files_hold(files):
     rec = read_sample_file(by_label[("tilt", 1)])
     assert set(rec) == set(SAMPLE_FIELDS)
     assert (rec["scene"], rec["n"], rec["r"]) == ("tilt", N, 1)
+
+
+def test_each_dataset_carries_its_scene_scales_from_the_full_map(files):
+    """clamp and log_floor of each dataset are gpcore.metrics.scene_scales of its scene's full map."""
+    maps, by_label = files
+    order = [("tilt", 1), ("lobe", 0), ("tilt", 0), ("lobe", 1)]
+    data = load_sample_sets([by_label[lab] for lab in order], maps, RES, clamp_quantile=0.9, log_floor=0.05)
+    for d, (scene, _) in enumerate(data.labels):
+        want = scene_scales(maps[scene], 0.9, 0.05)
+        assert data.clamp[d] == want.clamp and data.log_floor[d] == want.log_floor
+    assert data.scales_by_scene() == {s: {"clamp": scene_scales(maps[s], 0.9, 0.05).clamp,
+                                          "log_floor": scene_scales(maps[s], 0.9, 0.05).log_floor} for s in maps}
+    # computed on the full map, not the eval grid: the same whatever the eval resolution
+    coarse = load_sample_sets(list(by_label.values()), maps, {"width": 8, "height": 4}, clamp_quantile=0.9)
+    assert coarse.scales_by_scene()["lobe"]["clamp"] == data.scales_by_scene()["lobe"]["clamp"]
+    # a subset keeps each dataset's scales
+    sub = data.subset([1, 2])
+    assert np.array_equal(sub.clamp, data.clamp[[1, 2]]) and np.array_equal(sub.log_floor, data.log_floor[[1, 2]])
+
+
+def test_a_scene_without_a_positive_median_fails_naming_the_scene(files):
+    maps, by_label = files
+    dark = dict(maps, tilt=np.zeros_like(maps["tilt"]))
+    with pytest.raises(ValueError, match="scene 'tilt': the map's median is 0"):
+        load_sample_sets(list(by_label.values()), dark, RES)
+    with pytest.raises(ValueError, match="scene 'lobe': clamp_quantile must satisfy"):
+        load_sample_sets(list(by_label.values()), maps, RES, clamp_quantile=0.4)

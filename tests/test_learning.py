@@ -10,17 +10,18 @@ import json
 
 import numpy as np
 import pytest
+import yaml
 from threadpoolctl import threadpool_limits
 
 from gpcore import kernels, sphere
 from gpcore.equirect import EquirectLookup, pixel_directions
 from gpcore.likelihood import profiled_log_likelihood
-from gpcore.metrics import rmse
+from gpcore.metrics import clamped_rmse, log_rmse, rmse, scene_scales
 from gpcore.regression import GaussianProcess
 from gpstudy.datasets import Datasets, eval_grid, load_sample_sets
 from gpstudy.evaluator import SharedEvaluator
 from gpstudy.grids import grid_evaluate, parabolic_minimum, support_profile
-from gpstudy.learning import LatticeObjectives, check_records, learn, parameter_flags
+from gpstudy.learning import CRITERIA, LatticeObjectives, check_records, learn, parameter_flags
 from gpstudy.search import Lattice
 
 
@@ -40,11 +41,11 @@ def _scene_map(h=32, w=64):
     return 1.0 + 0.6 * d[..., 2] + 4.0 * np.exp(8.0 * (d @ s - 1.0))
 
 
-def _datasets(n=120, rotations=(0, 1), seed=11, res=None):
+def _datasets(n=120, rotations=(0, 1), seed=11, res=None, clamp_quantile=0.999):
     X = sphere.fibonacci_sphere(n)
     maps = {"lobe": _scene_map(), "tilt": 2.0 + np.roll(_scene_map(), 20, axis=1) ** 0.5}
     P, w = eval_grid(res or {"width": 32, "height": 16})
-    T, R, labels, ref = [], [], [], []
+    T, R, labels, ref, scales = [], [], [], [], []
     for name, m in maps.items():
         lk = EquirectLookup(m)
         for r in rotations:
@@ -53,12 +54,14 @@ def _datasets(n=120, rotations=(0, 1), seed=11, res=None):
             R.append(rot)
             labels.append((name, r))
             ref.append(lk(P))
-    return Datasets(X, np.column_stack(T), np.stack(R), labels, P, np.column_stack(ref), w), maps
+            scales.append(scene_scales(m, clamp_quantile))
+    clamp, floor = (np.array([getattr(sc, f) for sc in scales]) for f in ("clamp", "log_floor"))
+    return Datasets(X, np.column_stack(T), np.stack(R), labels, P, np.column_stack(ref), w, clamp, floor), maps
 
 
 @pytest.fixture(scope="module")
 def small():
-    data, maps = _datasets()
+    data, maps = _datasets(clamp_quantile=0.95)  # a clamp that bites on the lobe: rmse_clamped is its own criterion
     ev = SharedEvaluator("kp0", data, mean="gls")
     res = learn(ev, bounds=(0.1, 3.0), noise_ratio_bounds=(1e-3, 2.0), grid=4, levels=3)
     return data, ev, res
@@ -67,7 +70,8 @@ def small():
 def test_one_factorisation_per_point_serves_every_dataset(small):
     data, ev, res = small
     D = data.targets.shape[1]
-    assert len(res.records) == 2 * D
+    assert len(res.records) == len(CRITERIA) * D
+    assert {r["criterion"] for r in res.records} == {"mle", "rmse", "rmse_clamped"}
     assert ev.factorizations <= res.meta["unique_points"] + sum(1 for p in res.points.values() if p.rmse is not None)
     # the batched values equal a dataset-by-dataset evaluation at some memoised points
     for key in list(res.points)[:3]:
@@ -92,20 +96,25 @@ def test_objectives_match_direct_gpcore_evaluations_at_the_optima(small):
         else:
             gp = GaussianProcess(k, rec["noise_ratio"], mean="gls").fit(X_world, data.targets[:, d])
             pred = gp.predict(data.eval_dirs)  # world pixel directions: no frame change here
-            assert rec["objective"] == pytest.approx(rmse(pred, data.reference[:, d]), rel=1e-9)
-            assert rec["rmse_sa"] == pytest.approx(rmse(pred, data.reference[:, d], data.weights), rel=1e-9)
+            y = data.reference[:, d]
+            direct = {"rmse": rmse(pred, y), "rmse_sa": rmse(pred, y, data.weights),
+                      "rmse_clamped": clamped_rmse(pred, y, data.clamp[d]),
+                      "rmse_log": log_rmse(pred, y, data.log_floor[d])}
+            for field, value in direct.items():
+                assert rec[field] == pytest.approx(value, rel=1e-9), field
+            assert rec["objective"] == rec[rec["criterion"]]
         assert rec["converged"] and rec["evaluations"] > 0 and rec["seconds"] >= 0
         assert rec["relative_jitter"] <= rec["max_relative_jitter_near"]
 
 
 def test_rmse_optimum_is_no_worse_than_the_mle_point_for_rmse(small):
-    """Each RMSE optimum beats every memoised point of its dataset up to the lattice's local scope."""
+    """Each RMSE optimum (plain or clamped) beats every memoised point of its dataset for its own RMSE."""
     data, ev, res = small
     for rec in res.records:
-        if rec["criterion"] != "rmse":
+        if rec["criterion"] == "mle":
             continue
         d = data.labels.index((rec["scene"], rec["r"]))
-        evaluated = [p.rmse[d] for p in res.points.values() if p.rmse is not None]
+        evaluated = [getattr(p, rec["criterion"])[d] for p in res.points.values() if p.rmse is not None]
         assert rec["objective"] <= min(evaluated) + 1e-12
 
 
@@ -116,14 +125,44 @@ def test_lattice_objectives_map_lattice_points_to_criteria_and_keep_rmses():
     obj = LatticeObjectives(ev, lat)
     a, b = (0, 0), (2, 4)
     out = obj({a: {"mle"}, b: {"mle", "rmse"}})
-    assert set(out) == {(a, "mle"), (b, "mle"), (b, "rmse")}
+    # one prediction gives both RMSE criteria, whichever was asked
+    assert set(out) == {(a, "mle"), (b, "mle"), (b, "rmse"), (b, "rmse_clamped")}
     assert np.allclose(obj.hyperparameters(b), [np.sqrt(0.3), 2.0], rtol=1e-12)
     ref = ev.evaluate([tuple(obj.hyperparameters(a)), tuple(obj.hyperparameters(b))], [False, True])
     assert np.array_equal(out[(a, "mle")], -ref[0].ll) and np.array_equal(out[(b, "rmse")], ref[1].rmse)
+    assert np.array_equal(out[(b, "rmse_clamped")], ref[1].rmse_clamped)
     assert list(obj.points) == [a, b] and obj.points[a].rmse is None
     # evaluated again without RMSEs, a point keeps (and reports) the ones it had
     again = obj({b: {"mle"}})
     assert np.array_equal(obj.points[b].rmse, ref[1].rmse) and np.array_equal(again[(b, "rmse")], ref[1].rmse)
+    # asking the clamped RMSE alone makes the RMSE pass
+    passes, c = ev.rmse_passes, (1, 2)
+    assert set(obj({c: {"rmse_clamped"}})) == {(c, "mle"), (c, "rmse"), (c, "rmse_clamped")}
+    assert ev.rmse_passes == passes + 1
+
+
+def test_evaluator_gives_every_rmse_of_one_prediction_as_gpcore_metrics_does():
+    """The four RMSEs at a point equal gpcore.metrics on GaussianProcess.predict; at q = 0.9 the clamp bites."""
+    data, maps = _datasets(n=80, clamp_quantile=0.9)
+    assert np.allclose(data.clamp, [scene_scales(maps[s], 0.9).clamp for s, _ in data.labels], rtol=0, atol=0)
+    ev = SharedEvaluator("kp0", data, cache_bytes=0)
+    points = [(0.5, 0.01), (0.5, 0.3), (1.2, 0.05)]
+    for pv in ev.evaluate(points, [True, True, True]):
+        for d in range(data.targets.shape[1]):
+            X_world = data.X @ data.rotations[d].T
+            gp = GaussianProcess(kernels.make("kp0", ls=pv.v), pv.noise_ratio, mean="gls").fit(X_world, data.targets[:, d])
+            f, y = gp.predict(data.eval_dirs), data.reference[:, d]
+            assert pv.rmse[d] == pytest.approx(rmse(f, y), rel=1e-9)
+            assert pv.rmse_sa[d] == pytest.approx(rmse(f, y, data.weights), rel=1e-9)
+            assert pv.rmse_clamped[d] == pytest.approx(clamped_rmse(f, y, data.clamp[d]), rel=1e-9)
+            assert pv.rmse_log[d] == pytest.approx(log_rmse(f, y, data.log_floor[d]), rel=1e-9)
+        assert np.all(pv.rmse_clamped <= pv.rmse)  # min(., c) is 1-Lipschitz
+        assert np.any(pv.rmse_clamped < 0.9 * pv.rmse)  # the clamp bites on the bright lobe
+    assert ev.rmse_passes == 2  # one per value of v: the metrics share each prediction
+    # without RMSE data the evaluator refuses to give them
+    bare = Datasets(data.X, data.targets, data.rotations, data.labels)
+    with pytest.raises(ValueError, match="RMSE asked"):
+        SharedEvaluator("kp0", bare).evaluate(points[:1], [True])
 
 
 # ------------------------------------------------------------------ recovery of known hyperparameters
@@ -247,7 +286,8 @@ def test_grid_and_uncached_cross_distances_match_the_learner(small):
     g = grid_evaluate(SharedEvaluator("kp0", data, cache_bytes=0), [pv.v], [pv.noise_ratio])
     assert np.allclose(g["ll"][0, 0], pv.ll, rtol=1e-12, atol=0)
     assert np.allclose(g["rmse"][0, 0], pv.rmse, rtol=1e-12, atol=0)
-    assert np.allclose(g["rmse_sa"][0, 0], pv.rmse_sa, rtol=1e-12, atol=0)
+    for field in ("rmse_sa", "rmse_clamped", "rmse_log"):
+        assert np.allclose(g[field][0, 0], getattr(pv, field), rtol=1e-12, atol=0), field
 
 
 def test_parabolic_minimum_is_exact_for_a_parabola_and_stays_at_the_ends():
@@ -268,6 +308,8 @@ def test_support_profile_best_values_bound_the_grid(small):
     assert prof["mle_best"].shape == (2, D) and prof["rmse_noise_ratio"].shape == (2, D)
     assert np.all(prof["mle_best"] >= prof["ll"].max(axis=1) - 1e-9)
     assert np.all(prof["rmse_best"] <= prof["rmse"].min(axis=1) + 1e-12)
+    assert np.all(prof["rmse_clamped_best"] <= prof["rmse_clamped"].min(axis=1) + 1e-12)
+    assert not np.array_equal(prof["rmse_clamped_best"], prof["rmse_best"])  # its own objective, not a copy
     assert np.all((prof["mle_noise_ratio"] >= s[0] / 1.5) & (prof["mle_noise_ratio"] <= s[-1] * 1.5))
     with pytest.raises(ValueError, match="log-spaced"):
         support_profile(ev, [0.4], [0.01, 0.02, 0.5])
@@ -306,7 +348,19 @@ def test_smoke_workflow_produces_every_learning_output(tmp_path):
     claims = read_claims([tmp_path / "reports/claims_learning.csv"])
     assert {"eq36.a", "eq36.b", "figure5.ranking", "sg_near_1.5", "table3.kgd.sg"} <= set(claims["claim"])
     t2 = pd.read_csv(tmp_path / "reports/table2.csv")
-    assert len(t2) == 4 * 2 * 2  # kernels x N x criteria of the smoke config
+    cfg = yaml.safe_load((root / "config.smoke.yaml").read_text())
+    criteria = cfg["learning"]["criteria"]
+    assert len(t2) == 4 * 2 * len(criteria)  # kernels x N x criteria of the smoke config
+    recs = json.loads((tmp_path / "results/learning/ks/N200.json").read_text())["records"]
+    assert sorted({r["criterion"] for r in recs}) == sorted(criteria) == ["mle", "rmse", "rmse_clamped"]
+    for r in recs:  # every record carries the RMSEs of its optimum, the clamped one at most the plain one
+        assert r["rmse"] is None or 0 <= r["rmse_clamped"] <= r["rmse"] and np.isfinite(r["rmse_log"])
+    # the reconstruction rows carry the clamped and log RMSE beside the paper's
+    rows = json.loads((tmp_path / "results/regression/kgd/N200.json").read_text())["rows"]
+    assert len(rows) == len(cfg["scenes"]) * cfg["sampling"]["rotations"]
+    for row in rows:
+        assert 0 <= row["rmse_clamped"] <= row["rmse"] and np.isfinite(row["rmse_log"]) and row["rmse_log"] >= 0
+    assert "clamped RMSE" in (tmp_path / "reports/figure5_rmse.md").read_text()
     # the table script refuses a result file with a non-finite entry, naming file and field
     bad = tmp_path / "results/learning/kgd/N100.json"
     obj = json.loads(bad.read_text())

@@ -22,6 +22,7 @@ rule learn:
         learning=LEARN,
         scene_maps=SCENE_MAPS,
         value=config["value"],
+        metrics=config["metrics"],
     wildcard_constraints:
         kernel="|".join(LEARN_KERNELS),
     log:
@@ -47,6 +48,7 @@ rule support_profile:
         learning=LEARN,
         scene_maps=SCENE_MAPS,
         value=config["value"],
+        metrics=config["metrics"],
     wildcard_constraints:
         kernel="kp0|kp1",
     log:
@@ -161,6 +163,7 @@ rule figure4_grid:
         eval_resolution=LEARN["eval_resolution"],
         mean=LEARN["mean"],
         value=config["value"],
+        metrics=config["metrics"],
     wildcard_constraints:
         kernel="|".join(LEARN_KERNELS),
     log:

@@ -18,6 +18,7 @@ rule reconstruct:
         image_resolution=REG["image_resolution"],
         mean=LEARN["mean"],
         value=config["value"],
+        metrics=config["metrics"],
     wildcard_constraints:
         kernel="|".join(LEARN_KERNELS),
     log:
@@ -55,6 +56,7 @@ rule figure5:
         image_resolution=REG["image_resolution"],
         mean=LEARN["mean"],
         value=config["value"],
+        metrics=config["metrics"],
     log:
         "logs/figure5/figure5.log",
     benchmark:

@@ -90,6 +90,28 @@ properties:
     enum: [luminance]
     default: luminance
     description: The scalar fed to the GP at each direction (paper and default - linear luminance Y).
+  metrics:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: >
+      RMSE variants beside the paper's plain RMSE that a source smaller than the sample spacing does
+      not dominate (gpcore.metrics). Per scene, from its full-resolution map with each pixel weighted
+      by its solid angle, c = quantile clamp_quantile of the luminance and e = log_floor x its median;
+      the clamped RMSE compares min(f, c) with min(Y, c), the log RMSE log(max(f, 0) + e) with log(Y + e).
+      Learning (criterion rmse_clamped), the reconstruction rows and Figure 5 use the same c and e.
+    properties:
+      clamp_quantile:
+        type: number
+        exclusiveMinimum: 0.5
+        maximum: 1
+        default: 0.999
+        description: "Quantile of the scene's luminance at which the clamped RMSE clamps; must satisfy 0.5 < clamp_quantile <= 1 (1 - the peak, no clamping)."
+      log_floor:
+        type: number
+        exclusiveMinimum: 0
+        default: 0.01
+        description: "Floor e of the log RMSE as a fraction of the scene's median luminance; must be > 0."
   sampling:
     type: object
     additionalProperties: false
@@ -123,11 +145,14 @@ properties:
         description: Covariance functions studied.
       criteria:
         type: array
-        items: {type: string, enum: [mle, rmse]}
+        items: {type: string, enum: [mle, rmse, rmse_clamped]}
         minItems: 1
         uniqueItems: true
-        default: [mle, rmse]
-        description: "mle - maximise the profiled likelihood (eq 25); rmse - minimise the image RMSE of eq 13."
+        default: [mle, rmse, rmse_clamped]
+        description: >
+          mle - maximise the profiled likelihood (eq 25); rmse - minimise the image RMSE of eq 13 (the
+          paper's two criteria); rmse_clamped - minimise the RMSE of the same reconstruction with both
+          images clamped at the scene's metrics.clamp_quantile (not in the paper).
       noise_ratio_bounds:
         type: array
         items: {$ref: "#/definitions/positive_number"}
@@ -166,7 +191,7 @@ properties:
             minimum: 0
             default: 1
             description: >
-              Step halvings of the RMSE searches: the RMSE objective is flat near its
+              Step halvings of the RMSE searches (rmse and rmse_clamped): the RMSE objective is flat near its
               optimum, so one level less loses little RMSE and saves the costliest evaluations.
       table3:
         type: object

@@ -18,7 +18,7 @@ bounds = meta_recs["meta"]["bounds"]
 values, ratios = grid_around(recs, bounds, p.grid)
 with threadpool_limits(snakemake.threads):
     maps = {p.scene: read_values(snakemake.input.scene, p.value)}
-    data = load_sample_sets([snakemake.input.samples], maps, p.eval_resolution)
+    data = load_sample_sets([snakemake.input.samples], maps, p.eval_resolution, **p.metrics)
     ev = SharedEvaluator(kernel, data, mean=p.mean)
     g = grid_evaluate(ev, values, ratios, progress=lambda i, a: log.info("row %d of %d done", i, a))
 opt = {r["criterion"]: (r["value"], r["noise_ratio"]) for r in recs}

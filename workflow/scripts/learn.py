@@ -1,4 +1,4 @@
-"""Learn job: (ls or sg, noise ratio) of every scene x rotation at one (kernel, N), both criteria.
+"""Learn job: (ls or sg, noise ratio) of every scene x rotation at one (kernel, N), by each configured criterion.
 
 One factorisation per hyperparameter point serves all datasets (gpstudy.learning).
 """
@@ -8,20 +8,22 @@ from data_synth.exr import read_values
 from gpstudy.datasets import load_sample_sets
 from gpstudy.evaluator import SharedEvaluator
 from gpstudy.io import atomic_savez, atomic_write_json, provenance, script_logging
-from gpstudy.learning import learn
+from gpstudy.learning import RMSE_CRITERIA, learn
 
 log = script_logging(snakemake)
 p, kernel = snakemake.params, snakemake.wildcards.kernel
 with threadpool_limits(snakemake.threads):
     maps = {s: read_values(f, p.value) for s, f in p.scene_maps.items()}
-    data = load_sample_sets(snakemake.input.samples, maps, p.learning["eval_resolution"])
+    data = load_sample_sets(snakemake.input.samples, maps, p.learning["eval_resolution"], **p.metrics)
     log.info("%s N=%d: %d datasets, %d eval pixels", kernel, data.n, data.targets.shape[1], len(data.eval_dirs))
     ev = SharedEvaluator(kernel, data, mean=p.learning["mean"])
     res = learn(ev, p.learning["criteria"], noise_ratio_bounds=p.learning["noise_ratio_bounds"],
                 grid=p.learning["search"]["grid"],
-                levels={"mle": p.learning["search"]["levels"], "rmse": p.learning["search"]["rmse_levels"]},
+                levels={"mle": p.learning["search"]["levels"],
+                        **dict.fromkeys(RMSE_CRITERIA, p.learning["search"]["rmse_levels"])},
                 progress=lambda k, a, new: log.info("round %d: %d searches active, %d new points", k, a, new))
-meta = {**res.meta, "provenance": provenance(snakemake.config)}
+meta = {**res.meta, "metrics": dict(p.metrics), "scene_scales": data.scales_by_scene(),
+        "provenance": provenance(snakemake.config)}
 atomic_write_json(snakemake.output.json, {"meta": meta, "records": res.records})
 atomic_savez(snakemake.output.points, **res.memo_arrays())
 log.info("%d unique points, %d factorisations, %d RMSE passes, %.1f s (%.2f s per dataset); %d of %d flagged",

@@ -1,12 +1,13 @@
 """Reconstruction job: eq 13 with the Table 3 hyperparameters for every scene x rotation at one (kernel, N);
-plain and solid-angle-weighted RMSE on the regression image grid."""
+on the regression image grid, the plain (paper) and solid-angle-weighted RMSE, the clamped and the log RMSE
+(gpcore.metrics; scene scales from the config's metrics block)."""
 import json
 
 from threadpoolctl import threadpool_limits
 
 from data_synth.exr import read_values
 from gpstudy.datasets import load_sample_sets
-from gpstudy.evaluator import SharedEvaluator
+from gpstudy.evaluator import RMSE_FIELDS, SharedEvaluator
 from gpstudy.io import atomic_write_json, provenance, script_logging
 
 log = script_logging(snakemake)
@@ -15,12 +16,13 @@ rec = json.loads(open(snakemake.input.recommended).read())[kernel]
 v, sn = rec["value_by_n"][str(n)], rec["noise_ratio"]
 with threadpool_limits(snakemake.threads):
     maps = {s: read_values(f, p.value) for s, f in p.scene_maps.items()}
-    data = load_sample_sets(snakemake.input.samples, maps, p.image_resolution)
+    data = load_sample_sets(snakemake.input.samples, maps, p.image_resolution, **p.metrics)
     pv = SharedEvaluator(kernel, data, mean=p.mean, cache_bytes=p.cache_bytes).evaluate([(v, sn)], [True])[0]
 rows = [{"kernel": kernel, "n": n, "scene": s, "r": int(r), "param": rec["param"], "value": v, "noise_ratio": sn,
-         "rmse": float(pv.rmse[d]), "rmse_sa": float(pv.rmse_sa[d]), "log_likelihood": float(pv.ll[d])}
+         **{f: float(getattr(pv, f)[d]) for f in RMSE_FIELDS}, "log_likelihood": float(pv.ll[d])}
         for d, (s, r) in enumerate(data.labels)]
 atomic_write_json(snakemake.output[0], {"meta": {"relative_jitter": pv.relative_jitter, "seconds": pv.seconds,
+                                                 "metrics": dict(p.metrics), "scene_scales": data.scales_by_scene(),
                                                  "provenance": provenance(snakemake.config)}, "rows": rows})
 log.info("%s N=%d (%s=%.4g, noise ratio %.4g): %d datasets, %.1f s", kernel, n, rec["param"], v, sn, len(rows),
          pv.seconds)

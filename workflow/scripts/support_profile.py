@@ -14,7 +14,7 @@ lo, hi = p.learning["noise_ratio_bounds"]
 ratios = np.exp(np.linspace(np.log(lo), np.log(hi), p.learning["table3"]["noise_ratios"]))
 with threadpool_limits(snakemake.threads):
     maps = {s: read_values(f, p.value) for s, f in p.scene_maps.items()}
-    data = load_sample_sets(snakemake.input.samples, maps, p.learning["eval_resolution"])
+    data = load_sample_sets(snakemake.input.samples, maps, p.learning["eval_resolution"], **p.metrics)
     ev = SharedEvaluator(kernel, data, mean=p.learning["mean"])
     prof = support_profile(ev, p.learning["table3"]["supports"], ratios, p.learning["criteria"])
 scenes, rs = zip(*data.labels)
