@@ -277,6 +277,9 @@ def test_check_records_rejects_missing_and_non_finite(small):
         check_records([good[0], rec], "x.json")
     with pytest.raises(ValueError, match="no learning records"):
         check_records([], "x.json")
+    clamped = next(r for r in good if r["criterion"] == "rmse_clamped")
+    with pytest.raises(ValueError, match="a 'rmse_clamped' record needs a finite 'rmse_clamped', got None"):
+        check_records([dict(clamped, rmse_clamped=None)], "x.json")
 
 
 # ------------------------------------------------------------------ grids and the support profile

@@ -96,6 +96,9 @@ def test_each_job_declares_the_memory_and_time_its_benchmark_recorded(smoke_dir)
         ({"scenes": {"x": {"kind": "studio", "params": {"no_such": 1}}}}, "scenes.x.params"),
         ({"scenes": {"x": {"path": "/nonexistent/map.exr"}}}, "scenes.x.path"),
         ({"learning": {"noise_ratio_bounds": [1.0, 0.1]}}, "learning.noise_ratio_bounds"),
+        ({"metrics": {"clamp_quantile": 0.5}}, "instance['metrics']['clamp_quantile']"),
+        ({"metrics": {"clamp_quantile": 1.2}}, "instance['metrics']['clamp_quantile']"),
+        ({"metrics": {"log_floor": 0.0}}, "instance['metrics']['log_floor']"),
         ({"sh_study": {"rotation_check": {"scene": "nowhere"}}}, "sh_study.rotation_check.scene"),
     ],
 )
