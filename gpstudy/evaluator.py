@@ -9,8 +9,8 @@ and, where asked, four RMSEs of one reconstruction (eq 13) on the evaluation
 grid: the plain (the paper's) and the solid-angle-weighted RMSE, the clamped
 RMSE (:func:`gpcore.metrics.clamped_rmse`) and the log RMSE
 (:func:`gpcore.metrics.log_rmse`), the last two with each dataset's scene
-scales (``Datasets.clamp``, ``Datasets.log_floor``). The chordal distance matrix is computed once; ``K(v)``
-once per ``v`` of a batch.
+scales (``Datasets.clamp``, ``Datasets.log_floor``). The chordal distance
+matrix is computed once; ``K(v)`` once per ``v`` of a batch.
 
 Reconstruction in the base frame: dataset ``(s, r)`` observes ``f_s(R_r x_i)``,
 so its eq 13 prediction at a world pixel ``p`` is ``f_c + k(R_r^T p, X) alpha``.

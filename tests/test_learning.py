@@ -150,8 +150,8 @@ def test_evaluator_gives_every_rmse_of_one_prediction_as_gpcore_metrics_does():
     for pv in ev.evaluate(points, [True, True, True]):
         for d in range(data.targets.shape[1]):
             X_world = data.X @ data.rotations[d].T
-            gp = GaussianProcess(kernels.make("kp0", ls=pv.v), pv.noise_ratio, mean="gls").fit(X_world, data.targets[:, d])
-            f, y = gp.predict(data.eval_dirs), data.reference[:, d]
+            gp = GaussianProcess(kernels.make("kp0", ls=pv.v), pv.noise_ratio, mean="gls")
+            f, y = gp.fit(X_world, data.targets[:, d]).predict(data.eval_dirs), data.reference[:, d]
             assert pv.rmse[d] == pytest.approx(rmse(f, y), rel=1e-9)
             assert pv.rmse_sa[d] == pytest.approx(rmse(f, y, data.weights), rel=1e-9)
             assert pv.rmse_clamped[d] == pytest.approx(clamped_rmse(f, y, data.clamp[d]), rel=1e-9)
