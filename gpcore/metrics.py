@@ -41,7 +41,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["rmse", "relative_rmse", "solid_angle_rmse", "clamped_rmse", "log_rmse", "weighted_quantile",
+__all__ = ["rmse", "relative_rmse", "solid_angle_rmse", "clamped_values", "log_values", "clamped_rmse", "log_rmse",
+           "weighted_quantile",
            "solid_angle_quantile", "SceneScales", "scene_scales", "DEFAULT_CLAMP_QUANTILE", "DEFAULT_LOG_FLOOR",
            "prefix_sums", "error_ratio_curves", "relative_error"]
 
@@ -128,6 +129,23 @@ def _per_column(value, est, name):
     raise ValueError(f"{name} must be a scalar or have shape {cols} (one per column), got {a.shape}")
 
 
+def clamped_values(values, clamp):
+    """``min(f, c)``: ``f`` clamped at ``c`` (a scalar or one per column), as :func:`clamped_rmse` compares it."""
+    v = np.asarray(values, dtype=np.float64)
+    return np.minimum(v, _per_column(clamp, v, "clamp"))
+
+
+def log_values(values, floor):
+    """``log(max(f, 0) + e)`` with ``e > 0`` (a scalar or one per column), as :func:`log_rmse` compares them."""
+    v = np.asarray(values, dtype=np.float64)
+    e = _per_column(floor, v, "floor")
+    if np.any(e <= 0):
+        raise ValueError(f"floor must be > 0, got {floor!r}")
+    out = np.maximum(v, 0.0)
+    out += e  # in place: a fresh temporary per step costs more than the log here
+    return np.log(out, out=out)
+
+
 def clamped_rmse(estimate, reference, clamp, weights=None):
     """RMSE of the luminance clamped at ``c``: ``sqrt( mean_p (min(f*(p), c) - min(f(p), c))^2 )``.
 
@@ -136,11 +154,11 @@ def clamped_rmse(estimate, reference, clamp, weights=None):
     (:func:`scene_scales`): pixels brighter than ``c`` in both images count as
     equal, so a source smaller than the sample spacing, which no interpolant of
     the samples can place, contributes at most ``c^2`` per pixel instead of its
-    full peak. With ``c >= max(f*, f)`` it is :func:`rmse`. ``weights`` as there.
+    full peak. With ``c >= max(f*, f)`` it is :func:`rmse`; never larger than
+    it (``min(., c)`` is 1-Lipschitz). ``weights`` as there.
     """
-    est, ref, w = _prepare(estimate, reference, weights)
-    c = _per_column(clamp, est, "clamp")
-    return _out(np.sqrt(_mean_square((np.minimum(est, c) - np.minimum(ref, c)) ** 2, w)))
+    est, ref, _ = _prepare(estimate, reference, weights)
+    return rmse(clamped_values(est, clamp), clamped_values(np.broadcast_to(ref, est.shape), clamp), weights)
 
 
 def log_rmse(estimate, reference, floor, weights=None):
@@ -153,12 +171,8 @@ def log_rmse(estimate, reference, floor, weights=None):
     dominating. A relative measure: 0.1 is an error of about 10 % where
     ``f >> e``, whatever the scene's brightness.
     """
-    est, ref, w = _prepare(estimate, reference, weights)
-    e = _per_column(floor, est, "floor")
-    if np.any(e <= 0):
-        raise ValueError(f"floor must be > 0, got {floor!r}")
-    diff = np.log(np.maximum(est, 0.0) + e) - np.log(np.maximum(ref, 0.0) + e)
-    return _out(np.sqrt(_mean_square(diff**2, w)))
+    est, ref, _ = _prepare(estimate, reference, weights)
+    return rmse(log_values(est, floor), log_values(np.broadcast_to(ref, est.shape), floor), weights)
 
 
 def weighted_quantile(values, weights, q: float) -> float:

@@ -32,7 +32,7 @@ import numpy as np
 from gpcore import kernels as _kernels
 from gpcore.likelihood import profiled_log_likelihood_from_whitened
 from gpcore.linalg import CholeskyError, ShiftedTridiagonal, guarded_cholesky
-from gpcore.metrics import clamped_rmse, log_rmse
+from gpcore.metrics import clamped_values, log_values
 from gpcore.metrics import rmse as _rmse
 from gpcore.regression import check_mean, whitened_residuals
 from gpcore.sphere import chordal_distances
@@ -156,6 +156,11 @@ class SharedEvaluator:
         self._pixels = [data.eval_dirs @ R[m[0]] for m in self._groups]
         cache = 8.0 * data.n * sum(len(p) for p in self._pixels) <= cache_bytes
         self._cross = [chordal_distances(p, data.X) if cache else None for p in self._pixels]
+        # the references as the clamped and the log RMSE compare them: fixed, so transformed once
+        self._references = {}
+        if data.has_rmse:
+            self._references = {"rmse": data.reference, "rmse_clamped": clamped_values(data.reference, data.clamp),
+                                "rmse_log": log_values(data.reference, data.log_floor)}
 
     def kernel(self, v: float) -> _kernels.Kernel:
         return _kernels.make(self.kernel_name, **{self.param: v})
@@ -259,7 +264,7 @@ class SharedEvaluator:
             else:
                 pred = _kernels.kernel_matrix(kern, distances=cross, right=A, block_elements=_PRODUCT_BLOCK)
             pred += np.concatenate([alphas[i][1][members] for i in keys])
-            e = _prediction_errors(pred, data, members, len(keys))
+            e = self._prediction_errors(pred, members, len(keys))
             m = len(members)
             for j, i in enumerate(keys):
                 for f in RMSE_FIELDS:
@@ -267,10 +272,17 @@ class SharedEvaluator:
         for (i, f), values in errors.items():
             setattr(out[i], f, values)
 
+    def _prediction_errors(self, pred, members, copies) -> dict:
+        """The :data:`RMSE_FIELDS` of ``pred`` (P, copies x m): ``copies`` blocks of the ``m`` datasets ``members``.
 
-def _prediction_errors(pred, data, members, copies) -> dict:
-    """The :data:`RMSE_FIELDS` of ``pred`` (P, copies x len(members)): ``copies`` blocks of the datasets ``members``."""
-    ref = np.tile(data.reference[:, members], copies)
-    clamp, floor = np.tile(data.clamp[members], copies), np.tile(data.log_floor[members], copies)
-    return {"rmse": _rmse(pred, ref), "rmse_sa": _rmse(pred, ref, data.weights),
-            "rmse_clamped": clamped_rmse(pred, ref, clamp), "rmse_log": log_rmse(pred, ref, floor)}
+        Each RMSE is :func:`gpcore.metrics.rmse` between the prediction and the
+        reference transformed alike (``min(., c)`` for the clamped RMSE,
+        ``log(max(., 0) + e)`` for the log RMSE: :func:`gpcore.metrics.clamped_rmse`
+        and :func:`gpcore.metrics.log_rmse`), the references' once for all points.
+        """
+        data = self.data
+        ref = {f: np.tile(r[:, members], copies) for f, r in self._references.items()}
+        clamp, floor = np.tile(data.clamp[members], copies), np.tile(data.log_floor[members], copies)
+        return {"rmse": _rmse(pred, ref["rmse"]), "rmse_sa": _rmse(pred, ref["rmse"], data.weights),
+                "rmse_clamped": _rmse(clamped_values(pred, clamp), ref["rmse_clamped"]),
+                "rmse_log": _rmse(log_values(pred, floor), ref["rmse_log"])}
