@@ -238,7 +238,9 @@ PEAKS = {
     "scene_statistics_report": Peak(128, 7),
     "figure1": Peak(81, 5),
     "figure3": Peak(130, 10),
-    "learn": Peak(2003, 2628),
+    # 2628 s measured with criteria [mle, rmse]; x 1.2 for the rmse_clamped searches (an estimate: they
+    # add 4 to 18 % lattice points, 3 to 8 % Choleskys and 0 to 11 % RMSE passes at N = 500 and 1000)
+    "learn": Peak(2003, 3154),
     "support_profile": Peak(1826, 921),
     "table2": Peak(96, 3),
     "eq36": Peak(141, 5),
