@@ -17,7 +17,8 @@ scenes:
 
 resolution: {width: 1024, height: 512}
 
-# The scalar fed to the GP at each sample direction (paper: linear luminance).
+# The scalar fed to the GP at each sample direction (paper: linear luminance; or log_luminance,
+# log(Y + value_floor x median Y), value_floor default 0.01). The SH study always uses luminance.
 value: luminance
 
 sampling:

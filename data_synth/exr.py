@@ -17,11 +17,9 @@ import numpy as np
 import OpenEXR
 
 from gpcore.equirect import luminance
+from gpcore.values import VALUE_KINDS, map_values
 
 __all__ = ["ExrError", "write_exr", "read_rgb", "read_values", "validate_map", "VALUE_KINDS"]
-
-#: scalars a map can feed to the GP (config key ``value``)
-VALUE_KINDS = ("luminance",)
 
 
 class ExrError(ValueError):
@@ -105,8 +103,15 @@ def read_rgb(path) -> np.ndarray:
     return rgb
 
 
-def read_values(path, value: str = "luminance") -> np.ndarray:
-    """The scalar map fed to the GP, ``(H, W)`` float64 (default: linear luminance Y)."""
-    if value not in VALUE_KINDS:
-        raise ValueError(f"value must be one of {VALUE_KINDS}, got {value!r}")
-    return luminance(read_rgb(path))
+def read_values(path, value="luminance") -> np.ndarray:
+    """The scalar map fed to the GP, ``(H, W)`` float64 (default: linear luminance Y).
+
+    ``value`` is a kind of :data:`VALUE_KINDS` or the workflow's value spec
+    ``{"kind": ..., "eps": ...}`` (``eps`` for ``log_luminance``); the
+    transform is :func:`gpcore.values.map_values`. Every stage that feeds a map
+    to the GP reads it through here, so all of them see the same function.
+    """
+    spec = {"kind": value} if isinstance(value, str) else dict(value)
+    if spec.get("kind") not in VALUE_KINDS or set(spec) - {"kind", "eps"}:
+        raise ValueError(f"{path}: value must be one of {VALUE_KINDS} or {{kind: ..., eps: ...}}, got {value!r}")
+    return map_values(luminance(read_rgb(path)), spec["kind"], spec.get("eps"))

@@ -113,6 +113,11 @@ def _resolve_n(cfg, keyname, sub, errors):
 
 
 _check_config(config)
+# From here on config["value"] is the value spec that the rules pass to data_synth.exr.read_values:
+# the kind name for luminance (as the config gives it), {kind, eps} for log_luminance, so that
+# value_floor is a parameter only of the jobs that use it.
+if config["value"] != "luminance":
+    config["value"] = {"kind": config["value"], "eps": config["value_floor"]}
 # canonical key order everywhere (see canonical): reordering a config file reruns nothing
 for _key in list(config):
     config[_key] = canonical(config[_key])

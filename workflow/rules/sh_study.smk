@@ -7,7 +7,10 @@ SH = config["sh_study"]
 SH_PAPER = os.path.join(workflow.basedir, "reports", "paper_values", "figure6.csv")
 # What each SH job depends on, recorded as its provenance: keys of other stages (or the
 # rotation check) must not rerun the reference or the search.
-_SH_BASE = {k: config[k] for k in ("seed", "scenes", "resolution", "value")}
+# The SH study works on linear luminance whatever `value` says: its reference is the SH expansion
+# of the radiance (schema, key value).
+SH_VALUE = "luminance"
+_SH_BASE = {**{k: config[k] for k in ("seed", "scenes", "resolution")}, "value": SH_VALUE}
 SH_REF_CONFIG = {**_SH_BASE, "sh_study": {k: SH[k] for k in ("lmax", "reference_samples")}}
 SH_SEARCH = {k: v for k, v in SH.items() if k != "rotation_check"}
 SH_SEARCH_CONFIG = {**_SH_BASE, "sh_study": SH_SEARCH}
@@ -30,7 +33,7 @@ rule sh_reference:
         lmax=SH["lmax"],
         samples=SH["reference_samples"],
         nodes=2,
-        value=config["value"],
+        value=SH_VALUE,
         config=SH_REF_CONFIG,
     log:
         "logs/sh_reference/sh_reference.log",
@@ -57,7 +60,7 @@ rule sh_errors:
         scene_maps=SCENE_MAPS,
         references=SH_REFERENCES,
         seed=config["seed"],
-        value=config["value"],
+        value=SH_VALUE,
         config=SH_SEARCH_CONFIG,
     log:
         "logs/sh_errors/sh_errors.log",
@@ -142,7 +145,7 @@ rule rotation:
         sh=SH,
         scene=ROTATION_CHECK["scene"],
         seed=config["seed"],
-        value=config["value"],
+        value=SH_VALUE,
     log:
         "logs/rotation/rotation.log",
     benchmark:

@@ -87,9 +87,22 @@ properties:
     description: Resolution of the procedural maps (user maps keep their own).
   value:
     type: string
-    enum: [luminance]
+    enum: [luminance, log_luminance]
     default: luminance
-    description: The scalar fed to the GP at each direction (paper and default - linear luminance Y).
+    description: >
+      The scalar fed to the GP at each direction: `luminance` (the paper and the default - linear
+      luminance Y) or `log_luminance` = log(Y + value_floor x median Y), the median weighted by
+      solid angle over the map (gpcore.values). It is applied to the map as it is read
+      (data_synth.exr.read_values), so the samples, the learning and regression references and
+      their RMSE all see the same function. The SH study (sh_study) ignores it and always works on
+      linear luminance - its reference is the SH expansion of the radiance itself.
+  value_floor:
+    type: number
+    exclusiveMinimum: 0
+    default: 0.01
+    description: >
+      eps of `value: log_luminance`, the floor relative to the map's median luminance (unused,
+      and a parameter of no job, with `value: luminance`).
   sampling:
     type: object
     additionalProperties: false
