@@ -8,7 +8,7 @@ CLUSTER_STAMP := $(VENV)/.installed-cluster
 CORES  ?= all
 CONFIG ?= config.yaml
 
-.PHONY: reproduce test cluster-test smoke bench report clean
+.PHONY: reproduce test cluster-test smoke conditions bench report clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -21,6 +21,10 @@ reproduce: $(STAMP)
 
 smoke: $(STAMP)
 	$(BIN)/snakemake --configfile config.smoke.yaml --cores $(CORES)
+
+# the claims rerun at reduced scale under the data conditions of the config (conditions.smk)
+conditions: $(STAMP)
+	$(BIN)/snakemake --configfile $(CONFIG) --cores $(CORES) reports/claims_by_condition.md
 
 test: $(STAMP)
 	$(BIN)/python -m pytest
@@ -41,4 +45,4 @@ report: $(STAMP)
 	$(BIN)/snakemake --configfile $(CONFIG) --report reports/report.html
 
 clean:
-	rm -rf results resources logs .snakemake
+	rm -rf results resources logs .snakemake conditions

@@ -20,6 +20,8 @@ include: "workflow/rules/learning.smk"
 include: "workflow/rules/regression.smk"
 include: "workflow/rules/sh_study.smk"
 include: "workflow/rules/report.smk"
+# not in the default target: the claims under data conditions (`make conditions`)
+include: "workflow/rules/conditions.smk"
 
 
 rule all:

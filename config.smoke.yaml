@@ -50,3 +50,9 @@ spectral:
     - {name: kgd, sg: 1.5}
   lmax: 400
   slope_range: [100, 400]
+
+# The claims under data conditions at toy scale (`make conditions CONFIG=config.smoke.yaml`): two conditions.
+conditions:
+  list:
+    - {name: paper}
+    - {name: log_luminance, value: log_luminance}

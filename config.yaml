@@ -68,3 +68,26 @@ spectral:
     - {name: kgd, sg: 1.5}
   lmax: 400
   slope_range: [100, 400]
+
+# The claims under data conditions (`make conditions`, workflow/rules/conditions.smk; not part of the
+# default target). Every condition reruns the claims pipeline on this config with `scale` merged in.
+# The scale is chosen so that the six default conditions (schema default of conditions.list: paper,
+# log_luminance, prefilter_1deg, prefilter_3deg, sources_low, sources_high) on the eight scenes take at
+# most 10 minutes of wall time on 2 cores: maps at 512x256, N = 250, 500, 1000 with 3 rotations, the
+# learning's RMSE grid at 64x32, Figure 4 at N = 500 on a 9x9 grid, Figure 5 at N = 1000, and the SH
+# study to L = 30 with 10 rotations, n up to 2000 and 2e5 reference samples.
+conditions:
+  scale:
+    resolution: {width: 512, height: 256}
+    sampling: {n: [250, 500, 1000], rotations: 3}
+    learning:
+      eval_resolution: {width: 64, height: 32}
+      figure4: {n: 500, grid: 9}
+    regression: {n: 1000, image_resolution: {width: 256, height: 128}}
+    sh_study:
+      lmax: 30
+      reference_samples: 200000
+      rotations: 10
+      n_max: 2000
+      table_degrees: [10, 30]
+      rotation_check: {lmax: [10, 30], n: 1000, rotations: 3}

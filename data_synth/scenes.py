@@ -78,7 +78,7 @@ from .render import (
     tile_pattern,
 )
 
-__all__ = ["SCENE_KINDS", "default_params", "generate", "light_layers", "spectral_rgb"]
+__all__ = ["SCENE_KINDS", "default_params", "generate", "light_layers", "source_share_limit", "spectral_rgb"]
 
 
 def _shares(p, *names) -> dict:
@@ -644,6 +644,18 @@ def _kind(kind) -> tuple:
 def default_params(kind: str) -> dict:
     """Every tunable parameter of ``kind`` with its default (a fresh dict of JSON-able scalars)."""
     return {**_kind(kind)[1], **_DIALS}
+
+
+def source_share_limit(kind: str, total: float, params: dict | None = None) -> float:
+    """The ``source_share`` dial at which the sources of ``kind`` (with ``params``) hold ``total`` of the power.
+
+    That is ``total / sum_j <name_j>_share``: any dial below it is a valid
+    scene (the scaled shares must add up to less than 1); ``inf`` for a
+    scene whose sources' shares are all 0.
+    """
+    merged = {**default_params(kind), **(params or {})}
+    base = sum(merged[f"{name}_share"] for name in _kind(kind)[2])
+    return total / base if base > 0 else np.inf
 
 
 def _merge_params(kind: str, params: dict | None) -> dict:

@@ -1,6 +1,8 @@
 # Shared set-up: config validation (defaults filled in), file names, scene specs, resource
 # formulas, target list.
 import collections
+import copy
+import glob
 import hashlib
 import math
 import os
@@ -205,6 +207,85 @@ def largest_n_first(wildcards):
     return int(wildcards.n)
 
 
+# ---- the conditions study (conditions.smk): one derived config per named data condition
+
+
+def _merged(base, over):
+    """``base`` with ``over`` merged in, recursively for mappings (a list or scalar of ``over`` replaces)."""
+    out = copy.deepcopy(base)
+    for key, value in over.items():
+        out[key] = _merged(out[key], value) if isinstance(value, dict) and isinstance(out.get(key), dict) else value
+    return out
+
+
+def _overlay_scene(name, spec, cond, max_source_power, notes):
+    """Scene ``name``'s entry under condition ``cond``; what cannot be applied as asked goes to ``notes``."""
+    from data_synth.scenes import source_share_limit
+
+    spec = copy.deepcopy(spec)
+    if "path" in spec:
+        spec["path"] = os.path.abspath(spec["path"])  # the child runs in conditions/<name>/
+    if "prefilter" in cond:
+        spec["prefilter"] = cond["prefilter"]
+    if "params" not in cond:
+        return spec
+    if "path" in spec:
+        notes.append(f"{name}: a path: scene, left as it is (no params)")
+        return spec
+    spec["params"] = {**spec.get("params", {}), **cond["params"]}
+    if "source_share" in cond["params"]:
+        limit = source_share_limit(spec["kind"], max_source_power, spec["params"])
+        if spec["params"]["source_share"] >= limit:
+            spec["params"]["source_share"] = limit
+            notes.append(f"{name}: source_share lowered to {limit:.4g} (its sources then hold "
+                         f"{max_source_power:.0%} of the power)")
+    return spec
+
+
+def condition_config(cfg, cond):
+    """(the derived config of condition ``cond``, notes): ``cfg`` with conditions.scale merged in, then the overlay.
+
+    The derived config is complete (every default filled in) and validated here, at the start of
+    the run, so that a bad condition fails before any job, with the condition's name in the error.
+    """
+    base = {k: v for k, v in cfg.items() if k != "conditions"}
+    base["value"] = base["value"]["kind"] if isinstance(base["value"], dict) else base["value"]  # the value spec
+    derived, notes = _merged(base, cfg["conditions"]["scale"]), []
+    derived.update({k: cond[k] for k in ("value", "value_floor") if k in cond})
+    derived["scenes"] = {s: _overlay_scene(s, spec, cond, cfg["conditions"]["max_source_power"], notes)
+                         for s, spec in derived["scenes"].items()}
+    checked = copy.deepcopy(derived)
+    try:
+        validate(checked, schema="../schemas/config.schema.yaml", set_default=True)
+        _check_config(checked)
+    except Exception as exc:
+        raise ValueError(f"conditions.list: condition {cond['name']!r} gives an invalid config: {exc}") from None
+    return canonical(derived), notes
+
+
+def derived_conditions(cfg):
+    """``{name: (derived config, notes)}`` of every condition of ``cfg["conditions"]["list"]``."""
+    names = [c["name"] for c in cfg["conditions"]["list"]]
+    if len(set(names)) != len(names):
+        raise ValueError(f"conditions.list: condition names must be unique, got {names}")
+    return {c["name"]: condition_config(cfg, c) for c in cfg["conditions"]["list"]}
+
+
+def condition_dir(name):
+    """The working directory of condition ``name``'s child run."""
+    return f"conditions/{name}"
+
+
+def condition_config_file(name):
+    """The derived config of condition ``name`` (condition_config rule)."""
+    return f"conditions/{name}/config.yaml"
+
+
+def condition_claims_file(name):
+    """The claims table of condition ``name`` (a copy of its child run's reports/claims.csv)."""
+    return f"results/conditions/{name}/claims.csv"
+
+
 # ---- resources: every rule's memory (mem_mb, MB) and runtime (minutes), what a scheduler such
 # as SLURM allocates and may enforce. Both come from measured peaks with a stated margin:
 #
@@ -239,6 +320,9 @@ PEAKS = {
     "scene": Peak(282, 14),
     "sample": Peak(60, 3),
     "contact_sheet": Peak(190, 17),
+    "condition_config": Peak(1, 1),
+    "condition_claims": Peak(1500, 300),
+    "claims_by_condition": Peak(150, 5),
     "scene_statistics": Peak(140, 5),
     "scene_statistics_report": Peak(128, 7),
     "figure1": Peak(81, 5),

@@ -336,3 +336,61 @@ properties:
         maximum: 1
         default: 0.001
         description: "Solid-angle fraction of the brightest pixels whose share of the total power is reported."
+  conditions:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: >
+      The claims under data conditions (workflow/rules/conditions.smk, `make conditions`; not part of the
+      default target): the claims pipeline rerun, one child run per condition in conditions/<name>/, on
+      this config with `scale` merged in and the condition's overlay on top; reports/claims_by_condition.*
+      is the claim x condition matrix of verdicts.
+    properties:
+      scale:
+        type: object
+        default: {}
+        description: >
+          Keys merged (recursively for mappings; a list replaces) into this config for every condition:
+          the reduced scale of the study. The derived config of every condition is validated against
+          this schema at start.
+      max_source_power:
+        type: number
+        exclusiveMinimum: 0
+        exclusiveMaximum: 1
+        default: 0.95
+        description: "The largest share of a scene's power a condition's source_share may give its sources (the reference light keeps the rest)."
+      list:
+        type: array
+        minItems: 1
+        description: >
+          The named conditions, in the order of the report's columns. Each is an overlay: `value` and
+          `value_floor` replace the config's; `prefilter` is given to every scene (procedural and path:);
+          `params` are merged into every procedural scene's params (path: scenes take none, are left as
+          they are and flagged). A `source_share` that would give a scene's sources `max_source_power` of
+          the power or more is lowered to that limit, and flagged.
+        default:
+          - {name: paper}
+          - {name: log_luminance, value: log_luminance}
+          - {name: prefilter_1deg, prefilter: {kind: gaussian, degrees: 1.0}}
+          - {name: prefilter_3deg, prefilter: {kind: gaussian, degrees: 3.0}}
+          - {name: sources_low, params: {source_share: 0.25}}
+          - {name: sources_high, params: {source_share: 2.0}}
+        items:
+          type: object
+          additionalProperties: false
+          required: [name]
+          properties:
+            name: {type: string, pattern: "^[A-Za-z0-9_-]+$", description: "Name (a column of the report, a directory conditions/<name>/)."}
+            value: {type: string, enum: [luminance, log_luminance], description: "The value fed to the GP (key value)."}
+            value_floor: {type: number, exclusiveMinimum: 0, description: "eps of log_luminance (key value_floor)."}
+            prefilter:
+              type: object
+              additionalProperties: false
+              required: [kind, degrees]
+              description: "Band limit of every scene (as scenes.<name>.prefilter)."
+              properties:
+                kind: {type: string, enum: [gaussian, box]}
+                degrees: {type: number, minimum: 0}
+            params:
+              type: object
+              description: "Parameters of every procedural scene (data_synth.scenes.default_params), e.g. {source_share: 0.25}."
