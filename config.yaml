@@ -71,23 +71,25 @@ spectral:
 
 # The claims under data conditions (`make conditions`, workflow/rules/conditions.smk; not part of the
 # default target). Every condition reruns the claims pipeline on this config with `scale` merged in.
-# The scale is chosen so that the six default conditions (schema default of conditions.list: paper,
-# log_luminance, prefilter_1deg, prefilter_3deg, sources_low, sources_high) on the eight scenes take at
-# most 10 minutes of wall time on 2 cores: maps at 512x256, N = 250, 500, 1000 with 3 rotations, the
-# learning's RMSE grid at 64x32, Figure 4 at N = 500 on a 9x9 grid, Figure 5 at N = 1000, and the SH
-# study to L = 30 with 10 rotations, n up to 2000 and 2e5 reference samples.
+# The scale is chosen so that the six default conditions (the schema default of conditions.list:
+# paper, log_luminance, prefilter_1deg, prefilter_3deg, sources_low, sources_high) on the eight
+# scenes fit in 10 minutes of wall time on 2 cores (measured: README, "Claims under data conditions"):
+# maps at 512x256; N = 500 and 1000 with 3 rotations; the learning's RMSE grid at 64x32; Figure 5 at
+# N = 1000 on a 128x64 image; the SH study to L = 30 with 10 rotations, n from 100 to 2000 on a
+# lattice of ratio 1.1, and 2e5 reference samples (the L = 50 sample counts are then not evaluated).
 conditions:
   scale:
     resolution: {width: 512, height: 256}
-    sampling: {n: [250, 500, 1000], rotations: 3}
+    sampling: {n: [500, 1000], rotations: 3}
     learning:
       eval_resolution: {width: 64, height: 32}
       figure4: {n: 500, grid: 9}
-    regression: {n: 1000, image_resolution: {width: 256, height: 128}}
+    regression: {n: 1000, image_resolution: {width: 128, height: 64}}
     sh_study:
       lmax: 30
       reference_samples: 200000
       rotations: 10
       n_max: 2000
+      n_tolerance: 0.1
       table_degrees: [10, 30]
       rotation_check: {lmax: [10, 30], n: 1000, rotations: 3}
