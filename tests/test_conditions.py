@@ -62,3 +62,15 @@ def test_figure_labels_each_column_with_its_reproduced_count():
 def test_bad_claims_tables_are_refused_naming_the_condition(bad, message):
     with pytest.raises(ValueError, match=message):
         verdict_matrix(bad)
+
+
+@pytest.mark.parametrize("kind", ["studio", "night_city", "arch"])
+def test_source_share_limit_gives_the_sources_that_share_of_the_power(kind):
+    from data_synth.scenes import light_layers, source_share_limit
+
+    limit = source_share_limit(kind, 0.95)
+    _, shares = light_layers(kind, 16, 8, 1, {"source_share": limit})
+    assert sum(shares.values()) == pytest.approx(0.95)
+    # the scene's own source shares count: halving them doubles the limit
+    halved = {f"{name}_share": share / (2 * limit) for name, share in shares.items()}
+    assert source_share_limit(kind, 0.95, halved) == pytest.approx(2 * limit)

@@ -57,16 +57,19 @@ def test_log_luminance_samples_are_the_log_map_at_their_directions(conditions_di
             np.testing.assert_allclose(data["values"], EquirectLookup(values)(data["dirs"]), rtol=1e-12, atol=1e-12)
 
 
+def _results(path):
+    """The arrays of an .npz result file but its timings and provenance (which differ from run to run)."""
+    with np.load(path) as z:
+        return {k: z[k] for k in z.files if not (k.startswith(("seconds", "timing")) or k == "provenance")}
+
+
 def test_the_sh_study_ignores_the_value(conditions_dir):
-    for scene in SMOKE["scenes"]:
-        ref = [np.load(conditions_dir / f"conditions/{c}/results/sh/reference/{scene}.npz")
-               for c in ("paper", "log_luminance")]
-        assert ref[0].files == ref[1].files
-        for key in ref[0].files:
-            np.testing.assert_array_equal(ref[0][key], ref[1][key])
-    study = [np.load(conditions_dir / f"conditions/{c}/results/sh/study.npz") for c in ("paper", "log_luminance")]
-    for key in study[0].files:
-        np.testing.assert_array_equal(study[0][key], study[1][key])
+    files = [f"results/sh/reference/{scene}.npz" for scene in SMOKE["scenes"]] + ["results/sh/study.npz"]
+    for name in files:
+        paper, log = (_results(conditions_dir / f"conditions/{c}" / name) for c in ("paper", "log_luminance"))
+        assert sorted(paper) == sorted(log) and len(paper) >= 5
+        for key in paper:
+            np.testing.assert_array_equal(paper[key], log[key], err_msg=f"{name}: {key}")
 
 
 def test_a_second_run_has_nothing_to_do(conditions_dir):

@@ -320,9 +320,9 @@ PEAKS = {
     "scene": Peak(282, 14),
     "sample": Peak(60, 3),
     "contact_sheet": Peak(190, 17),
-    "condition_config": Peak(1, 1),
-    "condition_claims": Peak(1500, 300),
-    "claims_by_condition": Peak(150, 5),
+    "condition_config": Peak(1, 1),  # estimated: writes one YAML file (the INTERPRETER_MB floor applies)
+    "condition_claims": Peak(510, 823),  # a whole child run (its jobs included), measured on a loaded machine
+    "claims_by_condition": Peak(150, 20),  # estimated: reads six small tables, draws one figure
     "scene_statistics": Peak(140, 5),
     "scene_statistics_report": Peak(128, 7),
     "figure1": Peak(81, 5),
