@@ -110,5 +110,7 @@ def test_derived_configs_apply_the_overlay_and_flag_what_they_cannot(tmp_path):
 def test_a_bad_condition_fails_at_start_naming_it(tmp_path):
     path = _with_conditions(tmp_path, {"list": [{"name": "odd", "params": {"no_such_dial": 1.0}}]})
     res = _run(["--configfile", str(path), "--cores", "1", "--dry-run", "--directory", str(tmp_path)], tmp_path)
+    text = res.stdout + res.stderr
     assert res.returncode != 0
-    assert "condition 'odd'" in res.stderr and "no_such_dial" in res.stderr
+    assert "conditions.list: condition 'odd'" in text and "no_such_dial" in text, text[-3000:]
+    assert not (tmp_path / "conditions").exists()
