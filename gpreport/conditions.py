@@ -105,7 +105,7 @@ def conditions_figure(matrix: pd.DataFrame, counts: pd.DataFrame):
     ax.imshow(codes, cmap=ListedColormap([COLOURS[v] for v in CELLS]), vmin=-0.5, vmax=len(CELLS) - 0.5,
               aspect="auto", interpolation="nearest")
     ax.set_xticks(range(n_cond), [f"{c}\n{counts.loc[c, 'reproduced']}/{n_claims}" for c in matrix.columns],
-                  rotation=30, ha="right", fontsize=8)
+                  rotation=30, ha="left", rotation_mode="anchor", fontsize=8)
     ax.set_yticks(range(n_claims), matrix.index, fontsize=6)
     ax.set_xticks(np.arange(-0.5, n_cond), minor=True)
     ax.set_yticks(np.arange(-0.5, n_claims), minor=True)

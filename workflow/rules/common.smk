@@ -321,7 +321,7 @@ PEAKS = {
     "sample": Peak(60, 3),
     "contact_sheet": Peak(190, 17),
     "condition_config": Peak(1, 1),  # estimated: writes one YAML file (the INTERPRETER_MB floor applies)
-    "condition_claims": Peak(510, 823),  # a whole child run (its jobs included), measured on a loaded machine
+    "condition_claims": Peak(523, 2219),  # a whole child run, its jobs included (a loaded machine: upper bound)
     "claims_by_condition": Peak(150, 20),  # estimated: reads six small tables, draws one figure
     "scene_statistics": Peak(140, 5),
     "scene_statistics_report": Peak(128, 7),
