@@ -37,11 +37,12 @@ from one prefix sum) and ``E`` of eq 40 (:func:`relative_error`).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["rmse", "relative_rmse", "solid_angle_rmse", "clamped_values", "log_values", "clamped_rmse", "log_rmse",
+__all__ = ["rmse", "rmse_where_defined", "relative_rmse", "solid_angle_rmse", "clamped_values", "log_values", "clamped_rmse", "log_rmse",
            "weighted_quantile",
            "solid_angle_quantile", "SceneScales", "scene_scales", "DEFAULT_CLAMP_QUANTILE", "DEFAULT_LOG_FLOOR",
            "prefix_sums", "error_ratio_curves", "relative_error"]
@@ -93,6 +94,24 @@ def rmse(estimate, reference, weights=None):
     return _out(np.sqrt(_mean_square((est - ref) ** 2, w)))
 
 
+def rmse_where_defined(estimate, reference, weights=None):
+    """:func:`rmse` per column, NaN for a column the metric is not defined on.
+
+    Such a column is NaN throughout in both ``estimate`` and ``reference`` (the
+    log RMSE of a scene without a log floor, :func:`scene_scales`); any other
+    non-finite value is a ``ValueError`` as in :func:`rmse`.
+    """
+    est = np.asarray(estimate, dtype=np.float64)
+    ref = np.asarray(reference, dtype=np.float64)
+    if est.ndim != 2 or ref.shape != est.shape:
+        return rmse(est, ref, weights)
+    undefined = np.isnan(est).all(axis=0) & np.isnan(ref).all(axis=0)
+    out = np.full(est.shape[1], np.nan)
+    if (~undefined).any():
+        out[~undefined] = rmse(est[:, ~undefined], ref[:, ~undefined], weights)
+    return out
+
+
 def solid_angle_rmse(estimate, reference, height: int, width: int):
     """RMSE weighted by the solid angle of each pixel of an ``height x width`` equirect grid.
 
@@ -118,12 +137,15 @@ def relative_rmse(estimate, reference, weights=None):
 
 
 # ------------------------------------------------------------------ RMSE variants for small bright sources
-def _per_column(value, est, name):
-    """A scalar or one value per column of ``est`` (``(k,)``), shaped to broadcast against ``est``."""
+def _per_column(value, est, name, allow_nan=False):
+    """A scalar or one value per column of ``est`` (``(k,)``), shaped to broadcast against ``est``.
+
+    Finite, or NaN where ``allow_nan`` (a column without the metric); never infinite.
+    """
     a = np.asarray(value, dtype=np.float64)
     cols = est.shape[1:] if est.ndim == 2 else ()
     if a.ndim == 0 or (a.shape == cols and cols):
-        if not np.isfinite(a).all():
+        if not (np.isfinite(a) | (allow_nan & np.isnan(a))).all():
             raise ValueError(f"{name} must be finite, got {value!r}")
         return a
     raise ValueError(f"{name} must be a scalar or have shape {cols} (one per column), got {a.shape}")
@@ -136,9 +158,12 @@ def clamped_values(values, clamp):
 
 
 def log_values(values, floor):
-    """``log(max(f, 0) + e)`` with ``e > 0`` (a scalar or one per column), as :func:`log_rmse` compares them."""
+    """``log(max(f, 0) + e)`` with ``e > 0`` (a scalar or one per column), as :func:`log_rmse` compares them.
+
+    A NaN ``e`` (a scene without a log RMSE, :func:`scene_scales`) gives NaN in its column.
+    """
     v = np.asarray(values, dtype=np.float64)
-    e = _per_column(floor, v, "floor")
+    e = _per_column(floor, v, "floor", allow_nan=True)
     if np.any(e <= 0):
         raise ValueError(f"floor must be > 0, got {floor!r}")
     out = np.maximum(v, 0.0)
@@ -172,7 +197,9 @@ def log_rmse(estimate, reference, floor, weights=None):
     ``f >> e``, whatever the scene's brightness.
     """
     est, ref, _ = _prepare(estimate, reference, weights)
-    return rmse(log_values(est, floor), log_values(np.broadcast_to(ref, est.shape), floor), weights)
+    if est.ndim == 1:
+        return float("nan") if np.isnan(floor) else rmse(log_values(est, floor), log_values(ref, floor), weights)
+    return rmse_where_defined(log_values(est, floor), log_values(np.broadcast_to(ref, est.shape), floor), weights)
 
 
 def weighted_quantile(values, weights, q: float) -> float:
@@ -221,16 +248,18 @@ def scene_scales(image, clamp_quantile: float = DEFAULT_CLAMP_QUANTILE,
     ``image`` is the scene's full-resolution ``(H, W)`` luminance map, so that
     ``c`` and ``e`` do not depend on the grid an RMSE is evaluated on;
     ``0.5 < clamp_quantile <= 1`` (1: the peak, no clamping), ``log_floor > 0``.
-    A map whose median is not positive has no log floor: ``ValueError``.
+    A map whose median is not positive (a mostly black map, or values that are
+    already logarithms, ``value: log_luminance``) has no log RMSE: its ``e`` is
+    NaN, and :func:`log_values` / :func:`log_rmse` give NaN for it, which the
+    writers of results record as "not applicable" (``None``).
     """
     if not 0.5 < clamp_quantile <= 1.0:
         raise ValueError(f"clamp_quantile must satisfy 0.5 < q <= 1, got {clamp_quantile!r}")
     if not log_floor > 0:
         raise ValueError(f"log_floor must be > 0, got {log_floor!r}")
     median = solid_angle_quantile(image, 0.5)
-    if not median > 0:
-        raise ValueError(f"the map's median is {median:g}: the log RMSE floor log_floor x median must be > 0")
-    return SceneScales(solid_angle_quantile(image, clamp_quantile), float(log_floor) * median)
+    floor = float(log_floor) * median if median > 0 else math.nan
+    return SceneScales(solid_angle_quantile(image, clamp_quantile), floor)
 
 
 # ------------------------------------------------------------------ SH coefficient errors (eqs 39, 40)

@@ -98,10 +98,16 @@ def _case_errors(g: pd.DataFrame, metric: str, kernels) -> pd.DataFrame:
 
 
 def case_outcomes(rows: pd.DataFrame, metric: str, pairs) -> pd.DataFrame:
-    """Per (scene, N) case: ``scene, n, rotations, outcome`` of the ordering ``pairs`` under ``metric``."""
+    """Per (scene, N) case: ``scene, n, rotations, outcome`` of the ordering ``pairs`` under ``metric``.
+
+    A case whose ``metric`` is empty for every kernel and rotation (a scene
+    without a log RMSE, :func:`gpcore.metrics.scene_scales`) is not a case.
+    """
     kernels = sorted({k for pair in pairs for k in pair})
     out = []
     for (scene, n), g in rows.groupby(_CASE, sort=True):
+        if g[metric].isna().all():
+            continue
         errors = _case_errors(g, metric, kernels)
         out.append({"scene": scene, "n": int(n), "rotations": len(errors), "outcome": case_outcome(errors, pairs)})
     return pd.DataFrame(out, columns=["scene", "n", "rotations", "outcome"])
@@ -141,7 +147,9 @@ def ranking_claims(rows: pd.DataFrame, paper_ranking: pd.DataFrame, scene: str, 
         fig5 = cases[(cases["scene"] == scene) & (cases["n"] == n)]
         fig5_text = (f"{fig5['outcome'].iloc[0]} over {int(fig5['rotations'].iloc[0])} rotations, mean order "
                      f"{_order_text(rows, metric, scene, n)}") if len(fig5) else "no results"
+        absent = sorted(set(rows["scene"]) - set(cases["scene"]))
+        without = f"; no {metric} for scene(s) {', '.join(absent)}" if absent else ""
         claims.append(ordering_claim_row(f"figure5.ranking.{metric}", source, list(cases["outcome"]),
-                                         f"{label}; over every (scene, N) case; the paper's Figure 5 case "
-                                         f"({scene}, N = {n}): {fig5_text}; {rule}"))
+                                         f"{label}; over every (scene, N) case{without}; the paper's Figure 5 "
+                                         f"case ({scene}, N = {n}): {fig5_text}; {rule}"))
     return claims

@@ -82,8 +82,9 @@ class Datasets:
                 raise ValueError(f"weights must be finite, >= 0, shape ({len(P)},), got {w.shape}")
             for name in ("clamp", "log_floor"):
                 a = np.asarray(getattr(self, name), dtype=np.float64)
-                if a.shape != (D,) or not np.isfinite(a).all() or (name == "log_floor" and np.any(a <= 0)):
-                    raise ValueError(f"{name} must be finite (log_floor > 0) with shape ({D},), got {a.shape}")
+                ok = np.isfinite(a) | (np.isnan(a) if name == "log_floor" else False)  # NaN: no log RMSE
+                if a.shape != (D,) or not ok.all() or (name == "log_floor" and np.any(a <= 0)):
+                    raise ValueError(f"{name} must be finite (log_floor > 0 or NaN) with shape ({D},), got {a.shape}")
 
     @property
     def n(self) -> int:
@@ -94,10 +95,14 @@ class Datasets:
         return self.eval_dirs is not None
 
     def scales_by_scene(self) -> dict:
-        """``{scene: {"clamp": c, "log_floor": e}}``: the scene scales the datasets carry (RMSE data only)."""
+        """``{scene: {"clamp": c, "log_floor": e}}``: the scene scales the datasets carry (RMSE data only).
+
+        ``e`` is ``None`` for a scene without a log RMSE (its map's median is not positive).
+        """
         if not self.has_rmse:
             raise ValueError("the datasets carry no RMSE data, hence no scene scales")
-        return {s: {"clamp": float(self.clamp[d]), "log_floor": float(self.log_floor[d])}
+        return {s: {"clamp": float(self.clamp[d]),
+                    "log_floor": float(self.log_floor[d]) if np.isfinite(self.log_floor[d]) else None}
                 for d, (s, _) in enumerate(self.labels)}
 
     def subset(self, columns) -> "Datasets":

@@ -32,14 +32,14 @@ import numpy as np
 from gpcore import kernels as _kernels
 from gpcore.likelihood import profiled_log_likelihood_from_whitened
 from gpcore.linalg import CholeskyError, ShiftedTridiagonal, guarded_cholesky
-from gpcore.metrics import clamped_values, log_values
+from gpcore.metrics import clamped_values, log_values, rmse_where_defined
 from gpcore.metrics import rmse as _rmse
 from gpcore.regression import check_mean, whitened_residuals
 from gpcore.sphere import chordal_distances
 
 from .datasets import Datasets
 
-__all__ = ["PointValues", "SharedEvaluator", "RMSE_FIELDS"]
+__all__ = ["PointValues", "SharedEvaluator", "RMSE_FIELDS", "rmse_values"]
 
 # Row blocks of the kernel matrices (gpcore.kernels.kernel_matrix), in kernel values.
 # The cross-kernel product K* @ alpha may round differently with other blocks, so its
@@ -103,6 +103,19 @@ class _StepTimer:
             for i in points:
                 self.points[i] = self.points.get(i, 0.0) + dt / len(points)
 
+
+
+def rmse_values(pv: PointValues, d: int) -> dict:
+    """Each of :data:`RMSE_FIELDS` of dataset ``d`` at a point, for a result file.
+
+    ``rmse_log`` is ``None`` ("not applicable") where the scene has no log
+    RMSE (a NaN log floor, :func:`gpcore.metrics.scene_scales`); any other
+    non-finite value is kept, so that the JSON writers refuse it loudly.
+    """
+    out = {f: None if getattr(pv, f) is None else float(getattr(pv, f)[d]) for f in RMSE_FIELDS}
+    if out["rmse_log"] is not None and np.isnan(out["rmse_log"]):
+        out["rmse_log"] = None
+    return out
 
 class SharedEvaluator:
     """All datasets' objectives at hyperparameter points; one factorisation per point.
@@ -285,4 +298,4 @@ class SharedEvaluator:
         clamp, floor = np.tile(data.clamp[members], copies), np.tile(data.log_floor[members], copies)
         return {"rmse": _rmse(pred, ref["rmse"]), "rmse_sa": _rmse(pred, ref["rmse"], data.weights),
                 "rmse_clamped": _rmse(clamped_values(pred, clamp), ref["rmse_clamped"]),
-                "rmse_log": _rmse(log_values(pred, floor), ref["rmse_log"])}
+                "rmse_log": rmse_where_defined(log_values(pred, floor), ref["rmse_log"])}

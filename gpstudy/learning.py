@@ -65,7 +65,7 @@ from gpcore import kernels as _kernels
 from gpcore.likelihood import profiled_log_likelihood_from_factor
 from gpcore.linalg import CholeskyError, guarded_cholesky
 
-from .evaluator import RMSE_FIELDS, SharedEvaluator
+from .evaluator import RMSE_FIELDS, SharedEvaluator, rmse_values
 from .search import Lattice, lattice_search
 
 __all__ = [
@@ -255,7 +255,7 @@ def _record(ev, objectives, res, flat_rtol, ll_white, white_noise_nats) -> dict:
         "param": ev.param, "value": v, "noise_ratio": sn,
         "objective": float(-res.value if crit == "mle" else res.value),
         "log_likelihood": float(pv.ll[d]),
-        **{f: None if getattr(pv, f) is None else float(getattr(pv, f)[d]) for f in RMSE_FIELDS},
+        **rmse_values(pv, d),
         "polls": int(res.polls), "evaluations": float(res.evaluations), "seconds": float(res.seconds),
         "rounds": int(res.rounds), "converged": bool(res.converged), "polished": bool(res.polished),
         "at_lower": at_lower, "at_upper": at_upper,

@@ -11,7 +11,7 @@ import pytest
 from gpcore import sphere
 from gpcore.equirect import EquirectLookup, pixel_directions
 from gpcore.metrics import scene_scales
-from gpstudy.datasets import SAMPLE_FIELDS, eval_grid, load_sample_sets, read_sample_file
+from gpstudy.datasets import SAMPLE_FIELDS, Datasets, eval_grid, load_sample_sets, read_sample_file
 
 N, SEED = 60, 5
 RES = {"width": 16, "height": 8}
@@ -123,10 +123,17 @@ def test_each_dataset_carries_its_scene_scales_from_the_full_map(files):
     assert np.array_equal(sub.clamp, data.clamp[[1, 2]]) and np.array_equal(sub.log_floor, data.log_floor[[1, 2]])
 
 
-def test_a_scene_without_a_positive_median_fails_naming_the_scene(files):
+def test_a_scene_without_a_positive_median_has_no_log_rmse(files):
+    """Its log floor is NaN in the datasets and None ("not applicable") in the scales; the others keep theirs."""
     maps, by_label = files
-    dark = dict(maps, tilt=np.zeros_like(maps["tilt"]))
-    with pytest.raises(ValueError, match="scene 'tilt': the map's median is 0"):
-        load_sample_sets(list(by_label.values()), dark, RES)
+    dark = dict(maps, tilt=np.log(np.full_like(maps["tilt"], 0.01)))  # values that are logarithms
+    data = load_sample_sets(list(by_label.values()), dark, RES)
+    scales = data.scales_by_scene()
+    assert scales["tilt"]["log_floor"] is None and scales["lobe"]["log_floor"] > 0
+    tilt = [d for d, (s, _) in enumerate(data.labels) if s == "tilt"]
+    assert np.isnan(data.log_floor[tilt]).all()
+    with pytest.raises(ValueError, match="log_floor must be finite"):
+        Datasets(data.X, data.targets, data.rotations, data.labels, data.eval_dirs, data.reference, data.weights,
+                 data.clamp, np.full(len(data.labels), -1.0))
     with pytest.raises(ValueError, match="scene 'lobe': clamp_quantile must satisfy"):
         load_sample_sets(list(by_label.values()), maps, RES, clamp_quantile=0.4)

@@ -102,6 +102,21 @@ def test_each_metric_present_is_judged_on_its_own():
     assert set(_claims(plain.to_dict("records"))) == {"figure5.ranking.rmse", "figure5.ranking.rmse.arch"}
 
 
+def test_a_scene_without_the_metric_is_no_case_of_it():
+    """A scene with no log RMSE (empty rmse_log, e.g. log-valued maps) drops out of that metric only."""
+    rows = _case("arch", 200, ORDERED, rmse_log=ORDERED) + _case("studio", 200, ORDERED)
+    frame = pd.DataFrame(rows)
+    assert frame.loc[frame["scene"] == "studio", "rmse_log"].isna().all()
+    c = _claims(frame.to_dict("records"))
+    assert "figure5.ranking.rmse_log.studio" not in c and c["figure5.ranking.rmse.studio"]["n_cases"] == 1
+    assert c["figure5.ranking.rmse_log"]["n_cases"] == 1 and "no rmse_log for scene(s) studio" in \
+        c["figure5.ranking.rmse_log"]["note"]
+    # a metric missing for only some rotations of a case is an inconsistency, not a scene without it
+    frame.loc[(frame["scene"] == "arch") & (frame["r"] == 0) & (frame["kernel"] == "ks"), "rmse_log"] = np.nan
+    with pytest.raises(ValueError, match="rmse_log missing or non-finite"):
+        _claims(frame.to_dict("records"))
+
+
 def test_the_summary_keeps_the_extra_metrics():
     rows = pd.DataFrame(_case("arch", 200, ORDERED, rmse_clamped={k: 2 * e for k, e in ORDERED.items()}))
     s = reconstruction_summary(rows).set_index("kernel")

@@ -7,7 +7,8 @@ import pytest
 import yaml
 
 from gpcore.equirect import pixel_directions, pixel_solid_angles
-from gpcore.metrics import (DEFAULT_CLAMP_QUANTILE, DEFAULT_LOG_FLOOR, clamped_rmse, log_rmse, relative_rmse, rmse,
+from gpcore.metrics import (DEFAULT_CLAMP_QUANTILE, DEFAULT_LOG_FLOOR, clamped_rmse, log_rmse, log_values,
+                            relative_rmse, rmse,
                             scene_scales, solid_angle_quantile, solid_angle_rmse, weighted_quantile)
 
 
@@ -131,8 +132,15 @@ def test_scene_scales_and_their_bounds():
             scene_scales(img, q)
     with pytest.raises(ValueError, match="log_floor"):
         scene_scales(img, 0.999, 0.0)
-    with pytest.raises(ValueError, match="median"):
-        scene_scales(np.zeros((20, 40)))
+    # no positive median (a black map, or values that are logarithms): no log RMSE, NaN, not an error
+    for no_median in (np.zeros((20, 40)), np.log(np.full((20, 40), 0.02))):
+        none = scene_scales(no_median)
+        assert np.isnan(none.log_floor) and np.isfinite(none.clamp)
+        assert np.isnan(log_rmse(no_median.ravel() + 1.0, no_median.ravel(), none.log_floor))
+        assert np.isnan(log_rmse(no_median + 1.0, no_median, none.log_floor)).all()  # (P, k): every column
+    # the floor is per column: a NaN one empties its column only
+    two = log_values(np.ones((3, 2)), np.array([0.5, np.nan]))
+    assert np.isfinite(two[:, 0]).all() and np.isnan(two[:, 1]).all()
 
 
 def test_default_scales_are_the_schema_defaults():

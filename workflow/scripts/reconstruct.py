@@ -7,7 +7,7 @@ from threadpoolctl import threadpool_limits
 
 from data_synth.exr import read_values
 from gpstudy.datasets import load_sample_sets
-from gpstudy.evaluator import RMSE_FIELDS, SharedEvaluator
+from gpstudy.evaluator import SharedEvaluator, rmse_values
 from gpstudy.io import atomic_write_json, provenance, script_logging
 
 log = script_logging(snakemake)
@@ -19,7 +19,7 @@ with threadpool_limits(snakemake.threads):
     data = load_sample_sets(snakemake.input.samples, maps, p.image_resolution, **p.metrics)
     pv = SharedEvaluator(kernel, data, mean=p.mean, cache_bytes=p.cache_bytes).evaluate([(v, sn)], [True])[0]
 rows = [{"kernel": kernel, "n": n, "scene": s, "r": int(r), "param": rec["param"], "value": v, "noise_ratio": sn,
-         **{f: float(getattr(pv, f)[d]) for f in RMSE_FIELDS}, "log_likelihood": float(pv.ll[d])}
+         **rmse_values(pv, d), "log_likelihood": float(pv.ll[d])}
         for d, (s, r) in enumerate(data.labels)]
 atomic_write_json(snakemake.output[0], {"meta": {"relative_jitter": pv.relative_jitter, "seconds": pv.seconds,
                                                  "metrics": dict(p.metrics), "scene_scales": data.scales_by_scene(),
