@@ -10,7 +10,8 @@
 
 
 # Every stage, explicitly and in dependency order: common.smk first (config checks, file names,
-# resource helpers); regression.smk uses learning.smk's LEARN and LEARN_KERNELS; report.smk
+# resource helpers); regression.smk uses learning.smk's LEARN and LEARN_KERNELS; sh_setting.smk
+# uses sh_study.smk's SH and learning.smk's LEARN_KERNELS; report.smk
 # merges the claims of spectral.smk, learning.smk and sh_study.smk.
 include: "workflow/rules/common.smk"
 include: "workflow/rules/scenes.smk"
@@ -19,6 +20,7 @@ include: "workflow/rules/spectral.smk"
 include: "workflow/rules/learning.smk"
 include: "workflow/rules/regression.smk"
 include: "workflow/rules/sh_study.smk"
+include: "workflow/rules/sh_setting.smk"
 include: "workflow/rules/report.smk"
 
 

@@ -255,6 +255,11 @@ PEAKS = {
     "sh_reference_error": Peak(97, 18),
     "rotation": Peak(378, 77),
     "claims_sh": Peak(87, 1),
+    # the GP setting of the SH study (sh_setting.smk): estimated from a measured run, see the README
+    "sh_setting_learned": Peak(150, 5),
+    "sh_setting_search": Peak(900, 600),
+    "sh_setting_sweep": Peak(1200, 300),
+    "sh_setting": Peak(200, 10),
     "claims": Peak(1, 1),
     "provenance": Peak(37, 1),
 }

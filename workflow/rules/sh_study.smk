@@ -9,7 +9,7 @@ SH_PAPER = os.path.join(workflow.basedir, "reports", "paper_values", "figure6.cs
 # rotation check) must not rerun the reference or the search.
 _SH_BASE = {k: config[k] for k in ("seed", "scenes", "resolution", "value")}
 SH_REF_CONFIG = {**_SH_BASE, "sh_study": {k: SH[k] for k in ("lmax", "reference_samples")}}
-SH_SEARCH = {k: v for k, v in SH.items() if k != "rotation_check"}
+SH_SEARCH = {k: v for k, v in SH.items() if k not in ("rotation_check", "setting_sweep")}
 SH_SEARCH_CONFIG = {**_SH_BASE, "sh_study": SH_SEARCH}
 SH_REFERENCES = {s: f"results/sh/reference/{s}.npz" for s in SCENES}  # scene -> reference file
 ROTATION_CHECK = SH["rotation_check"]

@@ -249,6 +249,37 @@ properties:
         minItems: 1
         default: [10, 30, 50]
         description: "Degrees L of the samples_needed table (the paper quotes L = 50; Figure 6 is read at L = 30); degrees above lmax are skipped."
+      setting_sweep:
+        type: object
+        additionalProperties: false
+        default: {}
+        description: >-
+          The GP setting of the SH study (reports/sh_setting.*): Er of the GP with the paper's fixed setting
+          (hyper, noise_ratio above), with each scene's MLE setting from the learning stage (the median over
+          rotations and N of the learned optimum of this kernel; needs the kernel in learning.kernels) and with
+          each setting of a sweep, against IPI at the same n, at the degrees table_degrees. The MLE setting also
+          gets the Figure 6 search (the GP's n for each target) at table_degrees. The noise ratio is sigma'_n =
+          sigma_n / sigma_f in the learning stage and here alike. Stays on linear luminance like the SH study.
+        properties:
+          hyper:
+            type: object
+            default: {sg: [1.2, 1.5, 1.8, 1.9]}
+            minProperties: 1
+            maxProperties: 1
+            additionalProperties: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 1}
+            description: "Values swept of the kernel's hyperparameter, keyed by its name as in hyper ({sg: [...]})."
+          noise_ratio:
+            type: array
+            items: {type: number, minimum: 0}
+            minItems: 1
+            default: [0.001, 0.01, 0.1]
+            description: "Noise ratios sigma'_n swept (the paper's setting is always added to the sweep)."
+          n:
+            type: array
+            items: {type: integer, minimum: 1}
+            minItems: 1
+            default: [500, 1000, 2000]
+            description: "Fixed sample counts of the sweep (Fibonacci sets, the SH study's rotations)."
       rotation_check:
         type: object
         additionalProperties: false

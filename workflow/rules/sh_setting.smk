@@ -1,0 +1,121 @@
+# Stage: the GP setting of the SH study (issue 15, item 6). Figure 6 uses one fixed setting for
+# every scene (sh_study.hyper, sh_study.noise_ratio); here each scene's own MLE setting from the
+# learning stage (one Figure 6 search per scene: its factorisations are its own) and a sweep of
+# (hyperparameter, noise ratio) at a few fixed n (all scenes share each factorisation).
+# Needs sh_study.smk (SH, SH_REFERENCES, _SH_BASE) and learning.smk (LEARN_KERNELS).
+
+SWEEP = SH["setting_sweep"]
+if SH["kernel"] not in LEARN_KERNELS:
+    raise ValueError(f"sh_study.setting_sweep: the SH study's kernel {SH['kernel']!r} must be one of "
+                     f"learning.kernels {LEARN_KERNELS} (its MLE setting comes from the learning stage)")
+if set(SWEEP["hyper"]) != set(SH["hyper"]):
+    raise ValueError(f"sh_study.setting_sweep.hyper: must sweep the kernel's parameter {sorted(SH['hyper'])}, "
+                     f"got {sorted(SWEEP['hyper'])}")
+# what each job depends on (its provenance and rerun trigger)
+_SETTING_KEYS = ("kernel", "hyper", "noise_ratio", "lmax", "rotations", "lsq_regularization", "table_degrees")
+SETTING_SEARCH = {k: SH[k] for k in _SETTING_KEYS + ("targets", "n_min", "n_max", "n_tolerance")}
+SETTING_SWEEP = {**{k: SH[k] for k in _SETTING_KEYS}, "setting_sweep": SWEEP}
+SETTING_LEARNED = "results/sh/setting/learned.csv"
+
+
+def setting_search_file(scene):
+    """The Figure 6 search of ``scene`` with its MLE setting (sh_setting_search rule); the file names its scene."""
+    return f"results/sh/setting/search/{scene}.npz"
+
+
+rule sh_setting_learned:
+    input:
+        results=expand("results/learning/{kernel}/N{n}.json", kernel=SH["kernel"], n=NS),
+    output:
+        SETTING_LEARNED,
+    params:
+        kernel=SH["kernel"],
+        scenes=SCENES,
+    log:
+        "logs/sh_setting_learned/sh_setting_learned.log",
+    benchmark:
+        "results/benchmarks/sh_setting_learned/sh_setting_learned.tsv"
+    threads: 1
+    resources:
+        mem_mb=peak_mem_mb("sh_setting_learned"),
+        runtime=peak_runtime("sh_setting_learned"),
+    script:
+        "../scripts/sh_setting_learned.py"
+
+
+rule sh_setting_search:
+    input:
+        scene=lambda w: SCENE_MAPS[w.scene],
+        reference=lambda w: SH_REFERENCES[w.scene],
+        learned=SETTING_LEARNED,
+    output:
+        setting_search_file("{scene}"),
+    params:
+        sh=SETTING_SEARCH,
+        scene=lambda w: w.scene,
+        seed=config["seed"],
+        value=config["value"],
+        config=lambda w: {**{k: config[k] for k in ("seed", "resolution", "value")},
+                          "scenes": {w.scene: config["scenes"][w.scene]}, "sh_study": SETTING_SEARCH},
+    log:
+        "logs/sh_setting_search/{scene}.log",
+    benchmark:
+        "results/benchmarks/sh_setting_search/{scene}.tsv"
+    threads: 1
+    resources:
+        mem_mb=peak_mem_mb("sh_setting_search"),
+        runtime=peak_runtime("sh_setting_search"),
+    script:
+        "../scripts/sh_setting_search.py"
+
+
+rule sh_setting_sweep:
+    input:
+        scenes=list(SCENE_MAPS.values()),
+        references=list(SH_REFERENCES.values()),
+        learned=SETTING_LEARNED,
+    output:
+        "results/sh/setting/sweep.npz",
+    params:
+        sh=SETTING_SWEEP,
+        scenes=SCENES,
+        scene_maps=SCENE_MAPS,
+        references=SH_REFERENCES,
+        seed=config["seed"],
+        value=config["value"],
+        config={**_SH_BASE, "sh_study": SETTING_SWEEP},
+    log:
+        "logs/sh_setting_sweep/sh_setting_sweep.log",
+    benchmark:
+        "results/benchmarks/sh_setting_sweep/sh_setting_sweep.tsv"
+    threads: 2
+    resources:
+        mem_mb=peak_mem_mb("sh_setting_sweep"),
+        runtime=peak_runtime("sh_setting_sweep"),
+    script:
+        "../scripts/sh_setting_sweep.py"
+
+
+rule sh_setting:
+    input:
+        sweep="results/sh/setting/sweep.npz",
+        searches=[setting_search_file(s) for s in SCENES],  # in scene order (the script checks the names)
+        study="results/sh/study.npz",
+        learned=SETTING_LEARNED,
+    output:
+        csv="reports/sh_setting.csv",
+        md=report("reports/sh_setting.md", caption="../report/sh_setting.rst", category="SH study"),
+        png=report("reports/sh_setting.png", caption="../report/sh_setting.rst", category="SH study"),
+    log:
+        "logs/sh_setting/sh_setting.log",
+    benchmark:
+        "results/benchmarks/sh_setting/sh_setting.tsv"
+    threads: 1
+    resources:
+        mem_mb=peak_mem_mb("sh_setting"),
+        runtime=peak_runtime("sh_setting"),
+    script:
+        "../scripts/sh_setting.py"
+
+
+ALL_TARGETS += ["reports/sh_setting.md", "reports/sh_setting.png"]
