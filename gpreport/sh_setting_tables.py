@@ -174,7 +174,7 @@ def sweep_summary(sweep: pd.DataFrame, param: str = "sg") -> pd.DataFrame:
     for (scene, L, n), g in sweep.groupby(["scene", "L", "n"], sort=False):
         paper, best = g[g["setting"] == "paper"].iloc[0], g[g["is_best"]].iloc[0]
         mle = g[g["setting"] == "mle"]
-        rows.append({"scene": scene, "L": L, "n": n, "Er_IPI": paper["er_ipi"],
+        rows.append({"scene": scene, "L": int(L), "n": int(n), "Er_IPI": paper["er_ipi"],
                      "paper / IPI": paper["ratio_gp_ipi"],
                      "MLE / IPI": mle["ratio_gp_ipi"].iloc[0] if len(mle) else np.nan,
                      "best / IPI": best["ratio_gp_ipi"], "best setting": _label(best["value"], best["noise_ratio"], param),
@@ -208,6 +208,7 @@ def setting_markdown(table: pd.DataFrame, paper, param: str = "sg") -> str:
               "n_IPI: IPI's own n for the target (least squares does not depend on the setting: see samples_needed).", ""]
     wide = fig6.pivot_table(index=["scene", "L", "target"], columns="setting", values=["n", "E_ipi"], aggfunc="first")
     wide.columns = [f"{'n_GP' if a == 'n' else 'E (%)'} {b}" for a, b in wide.columns]
+    wide = wide[[f"{q} {s}" for q in ("n_GP", "E (%)") for s in ("paper", "mle") if f"{q} {s}" in wide.columns]]
     n_ipi = fig6[fig6["setting"] == "paper"].set_index(["scene", "L", "target"])["n_ipi"]
     wide = wide.join(n_ipi.rename("n_IPI")).reset_index()
     wide["target"] = wide["target"].map(lambda t: f"{t:.1%}")
@@ -241,8 +242,11 @@ def setting_plot(table: pd.DataFrame, param: str = "sg"):
             ax.vlines(x, at[["paper / IPI", "MLE / IPI", "best / IPI"]].min(axis=1),
                       at[["paper / IPI", "MLE / IPI", "best / IPI"]].max(axis=1), color="0.7", lw=0.8)
         ax.axhline(1.0, color="k", lw=0.8)
+        for x0 in np.arange(len(scenes))[1::2]:  # shade every other scene's column
+            ax.axvspan(x0 - 0.5, x0 + 0.5, color="0.93", zorder=0)
         ax.set_xticks(np.arange(len(scenes)), scenes, rotation=45, ha="right", fontsize=8)
-        ax.set(yscale="log", title=f"L = {L}; n = {', '.join(map(str, ns))} left to right")
+        ax.set(yscale="log", xlim=(-0.5, len(scenes) - 0.5),
+               title=f"L = {L}; per scene n = {', '.join(map(str, ns))}, left to right")
         ax.grid(alpha=0.3, axis="y")
     axes[0][0].set_ylabel("Er_GP / Er_IPI at the same n (below 1: GP better)")
     axes[0][-1].legend(title="GP setting", fontsize=8)

@@ -42,6 +42,7 @@ __all__ = [
     "setting_grid",
     "sweep",
     "study_from_config",
+    "learned_settings",
 ]
 
 
@@ -188,3 +189,18 @@ def study_from_config(sh: dict, lookups, references, seed: int) -> SHStudy:
     """The :class:`SHStudy` of the ``sh_study`` config section ``sh`` (its kernel, rotations, degrees)."""
     return SHStudy(kernels.make(sh["kernel"], **sh["hyper"]), sh["noise_ratio"], sh["lmax"],
                    rotation_angles(seed, sh["rotations"]), list(lookups), references, sh["lsq_regularization"])
+
+
+def learned_settings(path, scenes) -> np.ndarray:
+    """``(S, 2)`` settings ``(value, noise_ratio)`` of ``scenes`` from the learned-settings CSV at ``path``."""
+    import csv
+
+    with open(path, newline="") as fh:
+        rows = {r["scene"]: r for r in csv.DictReader(fh)}
+    missing = [s for s in scenes if s not in rows]
+    if missing:
+        raise ValueError(f"{path}: no learned setting for scene(s) {missing}")
+    out = np.array([[float(rows[s]["value"]), float(rows[s]["noise_ratio"])] for s in scenes])
+    if not np.all(np.isfinite(out)) or np.any(out[:, 1] < 0):
+        raise ValueError(f"{path}: learned settings must be finite with noise ratios >= 0, got {out.tolist()}")
+    return out

@@ -1,7 +1,9 @@
 # Stage: the GP setting of the SH study (issue 15, item 6). Figure 6 uses one fixed setting for
 # every scene (sh_study.hyper, sh_study.noise_ratio); here each scene's own MLE setting from the
-# learning stage (one Figure 6 search per scene: its factorisations are its own) and a sweep of
-# (hyperparameter, noise ratio) at a few fixed n (all scenes share each factorisation).
+# learning stage (the Figure 6 search, scene after scene: each has its own factorisations) and a
+# sweep of (hyperparameter, noise ratio) at a few fixed n (all scenes share each factorisation).
+# One job each for all scenes: their input, the learned settings, comes from the learn jobs,
+# which hold every scene anyway.
 # Needs sh_study.smk (SH, SH_REFERENCES, _SH_BASE) and learning.smk (LEARN_KERNELS).
 
 SWEEP = SH["setting_sweep"]
@@ -16,11 +18,6 @@ _SETTING_KEYS = ("kernel", "hyper", "noise_ratio", "lmax", "rotations", "lsq_reg
 SETTING_SEARCH = {k: SH[k] for k in _SETTING_KEYS + ("targets", "n_min", "n_max", "n_tolerance")}
 SETTING_SWEEP = {**{k: SH[k] for k in _SETTING_KEYS}, "setting_sweep": SWEEP}
 SETTING_LEARNED = "results/sh/setting/learned.csv"
-
-
-def setting_search_file(scene):
-    """The Figure 6 search of ``scene`` with its MLE setting (sh_setting_search rule); the file names its scene."""
-    return f"results/sh/setting/search/{scene}.npz"
 
 
 rule sh_setting_learned:
@@ -45,23 +42,24 @@ rule sh_setting_learned:
 
 rule sh_setting_search:
     input:
-        scene=lambda w: SCENE_MAPS[w.scene],
-        reference=lambda w: SH_REFERENCES[w.scene],
+        scenes=list(SCENE_MAPS.values()),
+        references=list(SH_REFERENCES.values()),
         learned=SETTING_LEARNED,
     output:
-        setting_search_file("{scene}"),
+        "results/sh/setting/search.npz",
     params:
         sh=SETTING_SEARCH,
-        scene=lambda w: w.scene,
+        scenes=SCENES,
+        scene_maps=SCENE_MAPS,
+        references=SH_REFERENCES,
         seed=config["seed"],
         value=config["value"],
-        config=lambda w: {**{k: config[k] for k in ("seed", "resolution", "value")},
-                          "scenes": {w.scene: config["scenes"][w.scene]}, "sh_study": SETTING_SEARCH},
+        config={**_SH_BASE, "sh_study": SETTING_SEARCH},
     log:
-        "logs/sh_setting_search/{scene}.log",
+        "logs/sh_setting_search/sh_setting_search.log",
     benchmark:
-        "results/benchmarks/sh_setting_search/{scene}.tsv"
-    threads: 1
+        "results/benchmarks/sh_setting_search/sh_setting_search.tsv"
+    threads: 2
     resources:
         mem_mb=peak_mem_mb("sh_setting_search"),
         runtime=peak_runtime("sh_setting_search"),
@@ -99,7 +97,7 @@ rule sh_setting_sweep:
 rule sh_setting:
     input:
         sweep="results/sh/setting/sweep.npz",
-        searches=[setting_search_file(s) for s in SCENES],  # in scene order (the script checks the names)
+        search="results/sh/setting/search.npz",
         study="results/sh/study.npz",
         learned=SETTING_LEARNED,
     output:

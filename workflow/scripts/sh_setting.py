@@ -3,7 +3,6 @@ import numpy as np
 import pandas as pd
 
 from gpreport import sh_setting_tables as tables
-from gpstudy import sh_setting
 from gpstudy.io import atomic_write_text, save_figure, script_logging
 
 log = script_logging(snakemake)
@@ -15,13 +14,9 @@ degrees = [int(L) for L in sweep["L"]]
 study = dict(np.load(inp.study))
 if list(study["scenes"]) != scenes:
     raise ValueError(f"{inp.study}: scenes {list(study['scenes'])} differ from the sweep's {scenes}")
-searches = []
-for scene, path in zip(scenes, inp.searches):  # the rule lists the searches in scene order
-    z = dict(np.load(path))
-    if str(z["scene"]) != scene:
-        raise ValueError(f"{path}: holds the search of scene {str(z['scene'])!r}, expected {scene!r}")
-    searches.append(z)
-mle_res = sh_setting.stack_scenes(searches)
+mle_res = dict(np.load(inp.search))
+if list(mle_res["scenes"]) != scenes:
+    raise ValueError(f"{inp.search}: scenes {list(mle_res['scenes'])} differ from the sweep's {scenes}")
 paper_values = pd.DataFrame({"scene": scenes, "value": paper[0], "noise_ratio": paper[1]})
 figure6 = pd.concat([tables.figure6_rows(study, scenes, degrees, "paper", paper_values),
                      tables.figure6_rows(mle_res, scenes, degrees, "mle", learned)], ignore_index=True)

@@ -2,7 +2,6 @@
 import json
 
 import numpy as np
-import pandas as pd
 from threadpoolctl import threadpool_limits
 
 from data_synth.exr import read_values
@@ -15,14 +14,11 @@ threadpool_limits(snakemake.threads)  # BLAS and OpenMP (sphericart) threads = t
 p, c = snakemake.params, snakemake.params.sh
 sw = c["setting_sweep"]
 param = next(iter(c["hyper"]))
-learned = pd.read_csv(snakemake.input.learned).set_index("scene").reindex(p.scenes)
-if learned["value"].isna().any():
-    raise ValueError(f"{snakemake.input.learned}: no learned setting for scene(s) "
-                     f"{list(learned.index[learned['value'].isna()])}")
+learned = sh_setting.learned_settings(snakemake.input.learned, p.scenes)
 lookups = [EquirectLookup(read_values(p.scene_maps[s], value=p.value)) for s in p.scenes]
 study = sh_setting.study_from_config(c, lookups, sh_setting.load_references(p.references, p.scenes), p.seed)
 settings = sh_setting.setting_grid(sw["hyper"][param], sw["noise_ratio"], include=[(c["hyper"][param], c["noise_ratio"])])
-res = sh_setting.sweep(study, settings, sw["n"], c["table_degrees"], own=learned[["value", "noise_ratio"]].to_numpy(),
+res = sh_setting.sweep(study, settings, sw["n"], c["table_degrees"], own=learned,
                        log=log.info)
 atomic_savez(snakemake.output[0], scenes=np.array(p.scenes), param=param,
              paper=np.array([c["hyper"][param], c["noise_ratio"]], float),
