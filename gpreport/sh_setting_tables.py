@@ -127,11 +127,12 @@ def sweep_table(sw: dict, scenes, paper, mle: pd.DataFrame) -> pd.DataFrame:
 
 
 def figure6_rows(res: dict, scenes, degrees, setting: str, values: pd.DataFrame) -> pd.DataFrame:
-    """Rows ``part = figure6`` of one search's arrays (``run_study`` or :func:`gpstudy.sh_setting.search_gp_ipi`).
+    """Rows ``part = figure6`` of one search's arrays (``run_study`` or :func:`gpstudy.sh_setting.search_gp`).
 
     At each ``(scene, L in degrees, target)``: the GP's ``n`` (``-1`` if not
     reached) and status, ``Er`` of GP and IPI at that ``n``, ``E`` of eq 40
-    (only where the GP's search found ``n``), and IPI's own ``n`` and status.
+    (only where the GP's search found ``n``), and IPI's own ``n`` and status
+    (``not_searched`` in a :func:`~gpstudy.sh_setting.search_gp`: the SH study's holds it).
     ``values`` gives the setting per scene (columns ``scene, value, noise_ratio``).
     """
     L_all = np.asarray(res["L"])

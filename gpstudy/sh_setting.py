@@ -6,12 +6,12 @@ IPI comes from that choice is measured two ways, both on top of
 :class:`gpstudy.sh_study.SHStudy` (same samples, rotations, references and
 ``Er`` of eq 39 as the study itself):
 
-- :func:`search_gp_ipi`: the Figure 6 search (the GP's ``n`` reaching each
-  target ``Er``, IPI's ``Er`` there, IPI's own ``n``) for one study, at some
-  degrees only. Run once per scene with that scene's own setting (one
+- :func:`search_gp`: the Figure 6 search (the GP's ``n`` reaching each
+  target ``Er``, IPI's ``Er`` there) for one study, at some degrees only. Run once per scene with that scene's own setting (one
   :class:`SHStudy` per scene, since the factorisation is no longer shared),
-  then joined along the scene axis by :func:`stack_scenes`. Least squares
-  does not depend on the GP setting and is left out (``not_searched``).
+  then joined along the scene axis by :func:`stack_scenes`. IPI's own ``n``
+  and least squares do not depend on the GP setting and are left out
+  (``not_searched``; they are the SH study's).
 - :func:`sweep`: ``Er`` of the GP at fixed sample counts ``n`` for every
   setting of a product grid (:func:`setting_grid`), all scenes sharing each
   factorisation, beside IPI's ``Er`` at the same ``n`` and, optionally, each
@@ -31,13 +31,13 @@ import numpy as np
 
 from gpcore import kernels
 
-from .sh_study import METHODS, SHStudy, adaptive_search, geometric_lattice, rotation_angles
+from .sh_study import METHODS, STATUS, SHStudy, adaptive_search, geometric_lattice, rotation_angles
 
 __all__ = [
     "load_references",
     "degrees_within",
     "with_setting",
-    "search_gp_ipi",
+    "search_gp",
     "stack_scenes",
     "setting_grid",
     "sweep",
@@ -75,23 +75,26 @@ def with_setting(study: SHStudy, kernel, noise_ratio: float, scenes=None) -> SHS
     return dataclasses.replace(study, **changes)
 
 
-def search_gp_ipi(study: SHStudy, n_min: int, n_max: int, tolerance: float, targets, degrees, log=None) -> dict:
-    """The Figure 6 search of :func:`gpstudy.sh_study.run_study` for GP and IPI at ``degrees`` only.
+def search_gp(study: SHStudy, n_min: int, n_max: int, tolerance: float, targets, degrees, log=None) -> dict:
+    """The GP's part of the Figure 6 search of :func:`gpstudy.sh_study.run_study`, at ``degrees`` only.
 
-    Both methods are searched (:func:`gpstudy.sh_study.adaptive_search`,
-    memoised, shared) at the degrees ``degrees``; every other ``L`` is
-    ``not_searched``, and least squares is ``not_searched`` everywhere.
-    Returns the keys of ``run_study`` the tables read, with its shapes:
-    ``lattice``, ``targets``, ``L``; ``n_needed``, ``status``,
-    ``recrossings`` and ``er_at_gp_n`` ``(3, S, lmax, T)`` (``Er`` of GP and
-    IPI at the GP's ``n``, NaN where it was not found); the curves
-    ``evaluated_n`` and ``er_gp_ipi`` ``(E, 2, S, lmax)``.
+    The GP's ``n`` reaching each target is searched
+    (:func:`gpstudy.sh_study.adaptive_search`, memoised) at the degrees
+    ``degrees``; every point evaluates GP and IPI, so IPI's ``Er`` at the GP's
+    ``n`` comes with it. IPI's own ``n`` does not depend on the GP setting
+    (it is the SH study's) and least squares neither: both are
+    ``not_searched``, as is every other ``L``. Returns the keys of
+    ``run_study`` the tables read, with its shapes: ``lattice``,
+    ``targets``, ``L``; ``n_needed``, ``status``, ``recrossings`` and
+    ``er_at_gp_n`` ``(3, S, lmax, T)`` (``Er`` of GP and IPI at the GP's
+    ``n``, NaN where it was not found); the curves ``evaluated_n`` and
+    ``er_gp_ipi`` ``(E, 2, S, lmax)``.
     """
     lattice = geometric_lattice(int(n_min), int(n_max), float(tolerance))
     L = np.arange(1, study.lmax + 1)
     searched = np.isin(L, degrees_within(degrees, study.lmax))
-    res = adaptive_search(lambda n: study.evaluate(n, ("gp", "ipi")), lattice, targets,
-                          active=searched[None, None, :, None], log=log)
+    active = np.stack([searched, np.zeros_like(searched)])[:, None, :, None]  # the GP only
+    res = adaptive_search(lambda n: study.evaluate(n, ("gp", "ipi")), lattice, targets, active=active, log=log)
     S, T = len(study.lookups), len(res.targets)
     er_at = np.full((len(METHODS), S, study.lmax, T), np.nan)
     gp_k = res.index[0]  # (S, L, T), -1 where not found
@@ -100,12 +103,12 @@ def search_gp_ipi(study: SHStudy, n_min: int, n_max: int, tolerance: float, targ
     rows = np.array([position[int(k)] for k in gp_k[s, j, t]], dtype=int)
     er_at[0, s, j, t] = res.values[rows, 0, s, j]
     er_at[1, s, j, t] = res.values[rows, 1, s, j]
-    missing = np.zeros((1, S, study.lmax, T), dtype=int)
+    missing, skipped = np.zeros((1, S, study.lmax, T), dtype=int), STATUS.index("not_searched")
     return {
         "lattice": lattice, "targets": res.targets, "L": L,
-        "n_needed": np.concatenate([res.n, missing - 1]),
-        "status": np.concatenate([res.status, missing + METHODS.index("lsq") + 1]),  # 3 = not_searched
-        "recrossings": np.concatenate([res.recrossings, missing]),
+        "n_needed": np.concatenate([res.n[:1], missing - 1, missing - 1]),
+        "status": np.concatenate([res.status[:1], missing + skipped, missing + skipped]),
+        "recrossings": np.concatenate([res.recrossings[:1], missing, missing]),
         "er_at_gp_n": er_at,
         "evaluated_n": lattice[res.evaluated],
         "er_gp_ipi": res.values,
@@ -116,7 +119,7 @@ STACKED = ("n_needed", "status", "recrossings", "er_at_gp_n")
 
 
 def stack_scenes(results) -> dict:
-    """Join per-scene results of :func:`search_gp_ipi` along the scene axis (axis 1 of :data:`STACKED`).
+    """Join per-scene results of :func:`search_gp` along the scene axis (axis 1 of :data:`STACKED`).
 
     Every result must share ``lattice``, ``targets`` and ``L``; the curves
     differ per scene and are kept per scene as ``evaluated_n_<s>`` / ``er_gp_ipi_<s>``.

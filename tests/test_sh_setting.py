@@ -125,17 +125,17 @@ def toy():
 
 def test_search_at_degrees_agrees_with_run_study_there(toy):
     full = sh_study.run_study(toy, 20, 300, 0.15, [1e-3, 1e-2], degrees=[3, 6])
-    part = sh_setting.search_gp_ipi(toy, 20, 300, 0.15, [1e-3, 1e-2], [3, 6, 99])
+    part = sh_setting.search_gp(toy, 20, 300, 0.15, [1e-3, 1e-2], [3, 6, 99])
     j = [2, 5]
-    for m in (0, 1):  # GP and IPI: same n and Er where both searched
-        np.testing.assert_array_equal(part["n_needed"][m][:, j], full["n_needed"][m][:, j])
+    np.testing.assert_array_equal(part["n_needed"][0][:, j], full["n_needed"][0][:, j])  # the GP's n
+    for m in (0, 1):  # GP's and IPI's Er at the GP's n
         np.testing.assert_allclose(part["er_at_gp_n"][m][:, j], full["er_at_gp_n"][m][:, j], rtol=1e-12)
-    assert (part["status"][:, :, [0, 1, 3, 4]] == 3).all() and (part["status"][2] == 3).all()
+    assert (part["status"][0][:, [0, 1, 3, 4]] == 3).all() and (part["status"][1:] == 3).all()
     assert (part["status"][0][:, j] == 0).any()
     stacked = sh_setting.stack_scenes([part, part])
     assert stacked["n_needed"].shape == (3, 4, 6, 2) and "er_gp_ipi_1" in stacked
     with pytest.raises(ValueError, match="lattice differs"):
-        sh_setting.stack_scenes([part, sh_setting.search_gp_ipi(toy, 20, 200, 0.15, [1e-2], [3])])
+        sh_setting.stack_scenes([part, sh_setting.search_gp(toy, 20, 200, 0.15, [1e-2], [3])])
 
 
 def test_sweep_matches_direct_evaluations(toy):

@@ -20,7 +20,7 @@ for s, scene in enumerate(p.scenes):
     lookup = EquirectLookup(read_values(p.scene_maps[scene], value=p.value))
     study = sh_setting.study_from_config(c, [lookup], refs[:, [s]], p.seed)
     study = sh_setting.with_setting(study, study.kernel.with_value(value), noise_ratio)
-    results.append(sh_setting.search_gp_ipi(study, c["n_min"], c["n_max"], c["n_tolerance"], c["targets"],
+    results.append(sh_setting.search_gp(study, c["n_min"], c["n_max"], c["n_tolerance"], c["targets"],
                                             c["table_degrees"], log=lambda msg: log.info("%s: %s", scene, msg)))
     log.info("%s with %s=%.4g, sn'=%.4g: %d of %d lattice points evaluated", scene, study.kernel.param, value,
              noise_ratio, len(results[-1]["evaluated_n"]), len(results[-1]["lattice"]))
