@@ -35,7 +35,7 @@ sh_study:
   n_tolerance: 0.1
   lsq_regularization: 1.0e-4
   table_degrees: [2, 4, 8]
-  setting_sweep: {hyper: {sg: [1.5, 1.9]}, noise_ratio: [0.01, 0.1], n: [50, 100]}
+  setting_sweep: {hyper: {sg: [1.5, 1.9]}, noise_ratio: [0.01, 0.1], n: [50, 100], n_tolerance: 0.1}
   rotation_check: {scene: arch, lmax: [4, 8], n: 200, rotations: 3}
 
 # Spectral analysis (Section 4.1, Figures 1 and 3): kernels as in the paper's figures.

@@ -53,7 +53,7 @@ sh_study:
   lsq_regularization: 1.0e-4
   table_degrees: [10, 30, 50]
   # the GP setting of Figure 6 against each scene's MLE setting and a small sweep (issue 15, item 6)
-  setting_sweep: {hyper: {sg: [1.2, 1.5, 1.8, 1.9]}, noise_ratio: [0.001, 0.01, 0.1], n: [500, 1000, 2000]}
+  setting_sweep: {hyper: {sg: [1.2, 1.5, 1.8, 1.9]}, noise_ratio: [0.001, 0.01, 0.1], n: [500, 1000, 2000], n_tolerance: 0.05}
   rotation_check: {scene: arch, lmax: [10, 30, 50], n: 2000, rotations: 10}
 
 # Spectral analysis (Section 4.1, Figures 1 and 3): kernels as in the paper's figures.

@@ -184,8 +184,11 @@ def sweep_summary(sweep: pd.DataFrame, param: str = "sg") -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def setting_markdown(table: pd.DataFrame, paper, param: str = "sg") -> str:
-    """The report: the MLE settings, the sweep per ``(scene, L, n)``, its scene medians, and Figure 6 per setting."""
+def setting_markdown(table: pd.DataFrame, paper, param: str = "sg", note: str = "") -> str:
+    """The report: the MLE settings, the sweep per ``(scene, L, n)``, its scene medians, and Figure 6 per setting.
+
+    ``note`` is added under the Figure 6 section (e.g. the lattices the two searches used).
+    """
     mle, sweep, fig6 = (table[table["part"] == p] for p in ("setting", "sweep", "figure6"))
     summary = sweep_summary(sweep, param)
     lines = ["# The GP setting of the SH study", "",
@@ -206,7 +209,8 @@ def setting_markdown(table: pd.DataFrame, paper, param: str = "sg") -> str:
               summary.to_markdown(index=False, floatfmt=".3g"), "",
               "## Figure 6 quantities at the table degrees, paper versus MLE setting", "",
               "n_GP: the GP's n reaching the target Er (-1: not reached); E: eq 40 at that n; "
-              "n_IPI: IPI's own n for the target (least squares does not depend on the setting: see samples_needed).", ""]
+              "n_IPI: IPI's own n for the target (least squares does not depend on the setting: see samples_needed). "
+              + note, ""]
     wide = fig6.pivot_table(index=["scene", "L", "target"], columns="setting", values=["n", "E_ipi"], aggfunc="first")
     wide.columns = [f"{'n_GP' if a == 'n' else 'E (%)'} {b}" for a, b in wide.columns]
     wide = wide[[f"{q} {s}" for q in ("n_GP", "E (%)") for s in ("paper", "mle") if f"{q} {s}" in wide.columns]]

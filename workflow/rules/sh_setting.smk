@@ -15,8 +15,10 @@ if set(SWEEP["hyper"]) != set(SH["hyper"]):
                      f"got {sorted(SWEEP['hyper'])}")
 # what each job depends on (its provenance and rerun trigger)
 _SETTING_KEYS = ("kernel", "hyper", "noise_ratio", "lmax", "rotations", "lsq_regularization", "table_degrees")
-SETTING_SEARCH = {k: SH[k] for k in _SETTING_KEYS + ("targets", "n_min", "n_max", "n_tolerance")}
-SETTING_SWEEP = {**{k: SH[k] for k in _SETTING_KEYS}, "setting_sweep": SWEEP}
+SETTING_SEARCH = {**{k: SH[k] for k in _SETTING_KEYS + ("targets", "n_min", "n_max")},
+                  "n_tolerance": SWEEP["n_tolerance"]}
+SETTING_SWEEP = {**{k: SH[k] for k in _SETTING_KEYS},
+                 "setting_sweep": {k: v for k, v in SWEEP.items() if k != "n_tolerance"}}
 SETTING_LEARNED = "results/sh/setting/learned.csv"
 
 

@@ -280,6 +280,11 @@ properties:
             minItems: 1
             default: [500, 1000, 2000]
             description: "Fixed sample counts of the sweep (Fibonacci sets, the SH study's rotations)."
+          n_tolerance:
+            type: number
+            exclusiveMinimum: 0
+            default: 0.05
+            description: "Relative tolerance on n of the MLE setting's Figure 6 search (one search per scene: coarser than sh_study.n_tolerance to keep it lean)."
       rotation_check:
         type: object
         additionalProperties: false

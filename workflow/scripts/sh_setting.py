@@ -22,7 +22,10 @@ figure6 = pd.concat([tables.figure6_rows(study, scenes, degrees, "paper", paper_
                      tables.figure6_rows(mle_res, scenes, degrees, "mle", learned)], ignore_index=True)
 table = tables.setting_table(learned, tables.sweep_table(sweep, scenes, paper, learned), figure6)
 atomic_write_text(snakemake.output.csv, table.to_csv(index=False))
-atomic_write_text(snakemake.output.md, tables.setting_markdown(table, paper, param))
+steps = [f"{np.max(r['lattice'][1:] / r['lattice'][:-1]) - 1:.0%}" for r in (study, mle_res)]
+note = (f"Lattice steps of n: paper setting (the SH study's search) <= {steps[0]}, MLE setting <= {steps[1]} "
+        "(sh_study.setting_sweep.n_tolerance).")
+atomic_write_text(snakemake.output.md, tables.setting_markdown(table, paper, param, note))
 save_figure(tables.setting_plot(table, param), snakemake.output.png)
 log.info("sh_setting: %d rows; medians over scenes:\n%s", len(table),
          tables.sweep_summary(table[table["part"] == "sweep"], param).groupby(["L", "n"])
