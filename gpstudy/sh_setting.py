@@ -7,8 +7,9 @@ IPI comes from that choice is measured two ways, both on top of
 ``Er`` of eq 39 as the study itself):
 
 - :func:`search_gp`: the Figure 6 search (the GP's ``n`` reaching each
-  target ``Er``, IPI's ``Er`` there) for one study, at some degrees only. Run once per scene with that scene's own setting (one
-  :class:`SHStudy` per scene, since the factorisation is no longer shared),
+  target ``Er``, IPI's ``Er`` there) for one study, at some degrees only.
+  Run once per scene with that scene's own setting (one :class:`SHStudy`
+  per scene, since the factorisation is no longer shared),
   then joined along the scene axis by :func:`stack_scenes`. IPI's own ``n``
   and least squares do not depend on the GP setting and are left out
   (``not_searched``; they are the SH study's).
@@ -19,7 +20,12 @@ IPI comes from that choice is measured two ways, both on top of
 
 The noise ratio is ``sn' = sigma_n / sigma_f`` everywhere (eqs 13-14, 37:
 ``Q' = K + sn'^2 I`` with the normalised kernel), in the SH study as in the
-learning stage (:mod:`gpstudy.learning`), so a learned noise ratio is used as is.
+learning stage (:mod:`gpstudy.learning`, whose evaluator factorises
+``K + sn'^2 I`` too), so a learned noise ratio is used as is. Two differences
+remain and are the study's choices, not a change of parameter: the SH study's
+constant mean is the sample mean (Section 5.3), the learner's the configured
+``learning.mean`` (GLS by default); and the learner sees the N of
+``sampling.n``, the SH study every n of its lattice.
 """
 
 from __future__ import annotations
