@@ -255,13 +255,13 @@ PEAKS = {
     "sh_reference_error": Peak(97, 18),
     "rotation": Peak(378, 77),
     "claims_sh": Peak(87, 1),
-    # the GP setting of the SH study (sh_setting.smk): estimates, not yet a paper-scale run of the
-    # rules. sh_setting_search from one scene's search measured at paper scale (29 evaluations,
-    # 70 s CPU on one thread, 1.1 GB RSS at n = 8000) times 8 scenes, with a margin for a loaded
-    # machine; sh_setting_sweep from the per-n costs of that run (13 settings + 8 own ones x 3 n)
-    "sh_setting_learned": Peak(150, 5),
-    "sh_setting_search": Peak(1300, 900),
-    "sh_setting_sweep": Peak(700, 300),
+    # the GP setting of the SH study (sh_setting.smk): a paper-scale run of 3 of the 8 scenes
+    # (config.yaml's sh_study, learning at N <= 2000) on the loaded machine, scaled to 8 scenes:
+    # sh_setting_search 1141 MB (one scene's n = 8000 at a time), 589 s for 3 scenes -> 1600 s;
+    # sh_setting_sweep 166 MB, 57 s for 3 scenes -> 200 s (its own-setting part grows with S)
+    "sh_setting_learned": Peak(140, 20),
+    "sh_setting_search": Peak(1300, 1600),
+    "sh_setting_sweep": Peak(400, 200),
     "sh_setting": Peak(250, 15),
     "claims": Peak(1, 1),
     "provenance": Peak(37, 1),
