@@ -172,7 +172,11 @@ def test_smoke_workflow_writes_the_setting_report(tmp_path):
     assert per_case.ngroups == 3 * 2 * 3
     assert (per_case["is_best"].sum() == 1).all() and (per_case["setting"].apply(lambda s: (s == "paper").sum()) == 1).all()
     assert (per_case["setting"].apply(lambda s: (s == "mle").sum()) == 1).all()
-    assert (sweep["over_best"] >= 1 - 1e-12).all() and (sweep["er_gp"] > 0).all() and (sweep["er_ipi"] > 0).all()
+    swept = sweep[sweep["setting"] != "mle"]  # the MLE setting is not swept: it may beat the best swept one
+    assert (swept["over_best"] >= 1 - 1e-12).all() and (sweep["er_gp"] > 0).all() and (sweep["er_ipi"] > 0).all()
+    low = swept.groupby(["scene", "L", "n"])["er_gp"].min()
+    mle_rows = sweep[sweep["setting"] == "mle"].set_index(["scene", "L", "n"])
+    np.testing.assert_allclose(mle_rows["over_best"], mle_rows["er_gp"] / low.loc[mle_rows.index], rtol=1e-12)
     fig6 = t[t["part"] == "figure6"]
     assert set(fig6["setting"]) == {"paper", "mle"} and set(fig6["scene"]) == set(scenes)
     assert set(t.loc[t["part"] == "setting", "scene"]) == set(scenes)
