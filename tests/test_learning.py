@@ -314,8 +314,8 @@ def test_smoke_workflow_produces_every_learning_output(tmp_path):
     bad.write_text(json.dumps(obj))
     res = subprocess.run(
         [sys.executable, "-m", "snakemake", "--snakefile", str(root / "Snakefile"), "--configfile",
-         str(root / "config.smoke.yaml"), "--cores", "1", "--directory", str(tmp_path), "--forcerun", "table2",
-         "reports/table2.csv"], capture_output=True, text=True, timeout=300)
+         str(root / "config.smoke.yaml"), "--cores", "1", "--directory", str(tmp_path), "reports/table2.csv",
+         "--forcerun", "table2"], capture_output=True, text=True, timeout=300)  # --forcerun takes every name after it
     assert res.returncode != 0
     log = (tmp_path / "logs/table2/table2.log").read_text()
     assert "kgd/N100.json: record 3" in log and "'noise_ratio' must be a finite number" in log
