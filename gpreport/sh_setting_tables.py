@@ -216,6 +216,8 @@ def setting_markdown(table: pd.DataFrame, paper, param: str = "sg", note: str = 
     wide = wide[[f"{q} {s}" for q in ("n_GP", "E (%)") for s in ("paper", "mle") if f"{q} {s}" in wide.columns]]
     n_ipi = fig6[fig6["setting"] == "paper"].set_index(["scene", "L", "target"])["n_ipi"]
     wide = wide.join(n_ipi.rename("n_IPI")).reset_index()
+    for col in [c for c in wide.columns if str(c).startswith("n_")]:  # sample counts as integers, not 1.4e+03
+        wide[col] = wide[col].astype("Int64")
     wide["target"] = wide["target"].map(lambda t: f"{t:.1%}")
     lines += [wide.to_markdown(index=False, floatfmt=".3g"), ""]
     return "\n".join(lines)
