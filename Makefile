@@ -8,7 +8,7 @@ CLUSTER_STAMP := $(VENV)/.installed-cluster
 CORES  ?= all
 CONFIG ?= config.yaml
 
-.PHONY: reproduce test cluster-test smoke bench report clean
+.PHONY: reproduce test cluster-test smoke bench report stress clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -33,6 +33,10 @@ $(CLUSTER_STAMP): $(STAMP)
 # starts, and stops again whether the tests passed or not
 cluster-test: $(CLUSTER_STAMP)
 	bash tools/slurm_local.sh run $(BIN)/python -m pytest -m cluster
+
+# the numerical stress study (README "Numerical stress study"): its own target, not in `make reproduce`
+stress: $(STAMP)
+	$(BIN)/snakemake --configfile $(CONFIG) --cores $(CORES) reports/stress.md reports/stress.png
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_gpcore.py

@@ -20,6 +20,7 @@ include: "workflow/rules/learning.smk"
 include: "workflow/rules/regression.smk"
 include: "workflow/rules/sh_study.smk"
 include: "workflow/rules/report.smk"
+include: "workflow/rules/stress.smk"
 
 
 rule all:

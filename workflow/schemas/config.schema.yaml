@@ -348,3 +348,67 @@ properties:
         maximum: 1
         default: 0.001
         description: "Solid-angle fraction of the brightest pixels whose share of the total power is reported."
+  stress:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: >
+      Numerical stress study (gpstudy.stress, `make stress`, not part of `rule all`): every case fits the
+      GP and compares the posterior mean, eq 25 and the SH coefficients with an extended-precision solve
+      (small n) or an independent L D L^T solve (large n). The defaults are the full sweep; the test
+      suite runs gpstudy.stress.StressGrid.toy().
+    properties:
+      hyper:
+        type: object
+        additionalProperties: false
+        default:
+          ks: [0.005, 0.05, 0.5, 2.0, 4.0]
+          kp0: [0.02, 0.1, 0.5, 2.0, 4.0]
+          kp1: [0.02, 0.1, 0.5, 2.0, 4.0]
+          kgd: [1.01, 1.02, 1.5, 1.98, 1.99]
+        description: "Hyperparameter values per kernel (ls; sg for kgd), spanning the learners' search box (gpcore.kernels.DEFAULT_BOUNDS); the large-n grid takes each list's two ends."
+        properties:
+          ks: {type: array, minItems: 1, items: {$ref: "#/definitions/positive_number"}}
+          kp0: {type: array, minItems: 1, items: {$ref: "#/definitions/positive_number"}}
+          kp1: {type: array, minItems: 1, items: {$ref: "#/definitions/positive_number"}}
+          kgd: {type: array, minItems: 1, items: {type: number, exclusiveMinimum: 1, exclusiveMaximum: 2}}
+      noise_ratios:
+        type: array
+        minItems: 1
+        items: {type: number, minimum: 0}
+        default: [0.0, 0.001, 0.01, 0.1, 1.0, 3.0]
+        description: "Noise ratios sn' of the small-n grid."
+      point_sets:
+        type: array
+        minItems: 1
+        items: {type: string, enum: [fibonacci, random, clustered, near_duplicate, duplicate]}
+        default: [fibonacci, random, clustered, near_duplicate, duplicate]
+        description: "Point sets of the small-n grid (near_duplicate: pairs 1e-9 apart; duplicate: every direction twice)."
+      small_n:
+        type: array
+        items: {type: integer, minimum: 2, maximum: 1000}
+        default: [100, 400]
+        description: "Sample counts checked against the extended-precision (longdouble) reference, O(n^3) in numpy."
+      large_n:
+        type: array
+        items: {type: integer, minimum: 2}
+        default: [1000, 4000, 8000]
+        description: "Sample counts checked against the independent L D L^T solve."
+      large_noise_ratios:
+        type: array
+        items: {type: number, minimum: 0}
+        default: [0.0, 0.01]
+        description: "Noise ratios of the large-n grid."
+      large_point_sets:
+        type: array
+        items: {type: string, enum: [fibonacci, random, clustered, near_duplicate, duplicate]}
+        default: [fibonacci]
+        description: "Point sets of the large-n grid."
+      value_scales:
+        type: array
+        items: {$ref: "#/definitions/positive_number"}
+        default: [1.0e-8, 1.0e-4, 1.0, 1.0e+4, 1.0e+8]
+        description: "Factors the values are scaled by (Fibonacci points at the smallest small_n); float32 input is checked there too."
+      lmax: {type: integer, minimum: 0, default: 10, description: "Degree of the SH coefficients compared (eq 35)."}
+      test_points: {type: integer, minimum: 1, default: 200, description: "Directions the posterior mean is compared at."}
+      seed: {type: integer, minimum: 0, default: 0, description: "Seed of the random and clustered point sets and the test directions."}
