@@ -59,10 +59,16 @@ def worst_cases(df: pd.DataFrame, count: int = 15) -> pd.DataFrame:
 
 
 def fallbacks(df: pd.DataFrame) -> pd.DataFrame:
-    """Jittered cases counted per kernel, point set, noise ratio and relative jitter."""
+    """Jittered cases per kernel, point set, noise ratio and relative jitter.
+
+    ``posed_not_pd`` counts those whose posed ``Q'`` is not positive definite
+    even in extended precision (the jitter is needed, not a float64 artefact).
+    """
     j = df[df["relative_jitter"] > 0]
-    return (j.groupby(["kernel", "point_set", "noise_ratio", "relative_jitter"]).size()
-            .rename("cases").reset_index())
+    g = j.groupby(["kernel", "point_set", "noise_ratio", "relative_jitter"])
+    return g.agg(cases=("status", "size"),
+                 posed_not_pd=("posed_positive_definite", lambda p: int((p == 0).sum())),
+                 worst_digits_lost=("digits_lost", "max")).reset_index()
 
 
 def _fmt(x) -> str:
@@ -96,7 +102,9 @@ def stress_markdown(df: pd.DataFrame) -> str:
     ]
     if failures:
         text += ["## Failures of the bar", ""] + [f"- {f}" for f in failures] + [""]
-    text += ["## Fallbacks (jitter used)", "", _table(fallbacks(df)), "",
+    text += ["## Fallbacks (jitter used)", "",
+             "`posed_not_pd`: cases whose posed Q' is not positive definite even in extended precision "
+             "(small n only; at large n the posed matrix is not solved).", "", _table(fallbacks(df)), "",
              "## Worst cases", "", _table(worst_cases(df)), "",
              "## Digits lost per kernel, hyperparameter and noise ratio (largest over the other axes)", "",
              _table(heatmap_grid(df))]

@@ -31,7 +31,9 @@ each kernel's hyperparameter list (where the conditioning is worst and best).
 ``reference_bound`` is ``cond * eps_ref``, the first-order error bound of the
 reference itself (``eps_ref`` of longdouble or float64): where it is not far
 below the measured error, the error is that of the reference as much as
-gpcore's, and the digits lost are an upper estimate.
+gpcore's, and the digits lost are an upper estimate. Errors are of the matrix
+gpcore factorised; where it added jitter, ``jitter_effect`` (small n) says how
+much that changed the outputs against the posed ``Q'``.
 """
 
 from __future__ import annotations
@@ -181,20 +183,42 @@ def _loglik_scale(n, loglik, logdet):
     return 0.5 * n * abs(ln_q) + 0.5 * abs(logdet) + 1.0
 
 
+def _compare(out: dict, ref: dict, n: int, logdet: float, prefix: str = "err") -> dict:
+    """Relative errors of ``out`` against ``ref`` (likelihood: also in nats); keys ``{prefix}_mean`` etc."""
+    return {f"{prefix}_mean": _relative(out["mean"], ref["mean"]),
+            f"{prefix}_loglik": abs(out["loglik"] - ref["loglik"]) / _loglik_scale(n, ref["loglik"], logdet),
+            f"{prefix}_loglik_nats": abs(out["loglik"] - ref["loglik"]),
+            f"{prefix}_coefficients": _relative(out["coefficients"], ref["coefficients"])}
+
+
 def _errors(case, kernel, gp, out, X, t, Xs, lmax) -> dict:
-    """Relative errors of gpcore's outputs against the case's reference solve of ``Q' + jitter I``."""
+    """Errors against the reference solve of ``Q' + jitter I``; with jitter at small n, also of ``Q'`` itself.
+
+    ``jitter_effect`` is the largest relative change of the three outputs that
+    the jitter made, against the extended-precision solve of the posed ``Q'``;
+    ``posed_positive_definite`` says whether that solve exists (0: the stored
+    ``Q'`` is not positive definite even in extended precision, so the jitter
+    is needed, not a float64 artefact). Both NaN without jitter or at large n.
+    """
     A = covariance_matrix(kernel, case.noise_ratio, X)
-    A[np.diag_indices(len(A))] += gp.factorization_info.jitter
+    jitter = gp.factorization_info.jitter
+    A[np.diag_indices(len(A))] += jitter
     solver = (extended_solver if case.reference == "extended" else independent_solver)(A)
     GB = sh_gp.g_diagonal(kernel, lmax)[:, None] * sh.real_sh(lmax, X).T
-    ref = reference_outputs(solver, t, kernels.kernel_matrix(kernel, Xs, X), GB)
-    ll_scale = _loglik_scale(len(X), ref["loglik"], float(solver.logdet))
-    err = {"err_mean": _relative(out["mean"], ref["mean"]),
-           "err_loglik": abs(out["loglik"] - ref["loglik"]) / ll_scale,
-           "err_loglik_nats": abs(out["loglik"] - ref["loglik"]),
-           "err_coefficients": _relative(out["coefficients"], ref["coefficients"])}
+    Ks = kernels.kernel_matrix(kernel, Xs, X)
+    err = _compare(out, reference_outputs(solver, t, Ks, GB), len(X), float(solver.logdet))
     err["cond"] = _condition(gp.factorization, A)
     err["reference_bound"] = err["cond"] * float(np.finfo(solver.dtype).eps)
+    if jitter > 0 and case.reference == "extended":
+        A[np.diag_indices(len(A))] -= jitter
+        try:
+            posed = extended_solver(A)
+        except CholeskyError:
+            err["posed_positive_definite"] = 0.0
+            return err
+        err["posed_positive_definite"] = 1.0
+        e = _compare(out, reference_outputs(posed, t, Ks, GB), len(X), float(posed.logdet), "posed")
+        err["jitter_effect"] = max(e["posed_mean"], e["posed_loglik"], e["posed_coefficients"])
     return err
 
 
@@ -202,7 +226,7 @@ def run_case(case: StressCase, lmax: int = 10, test_points: int = 200, seed: int
     """One case's record: status, fallback, condition estimate, errors and digits lost (module doc)."""
     row = dict(case.__dict__)
     row.update(status="ok", message="", relative_jitter=0.0, attempts=0, cond=np.nan, reference_bound=np.nan,
-               seconds=0.0)
+               jitter_effect=np.nan, posed_positive_definite=np.nan, seconds=0.0)
     start = time.perf_counter()
     try:
         kernel = kernels.make(case.kernel, **{kernels.HYPER_NAMES[case.kernel]: case.value})

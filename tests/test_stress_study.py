@@ -50,6 +50,9 @@ def test_toy_sweep_meets_the_bar(toy_rows):
     assert len(jittered) > 0  # the sweep does reach the fallback (duplicates without noise)
     assert (jittered["attempts"] > 1).all() and jittered["relative_jitter"].isin(JITTER_STEPS).all()
     assert (df.loc[df["relative_jitter"] == 0, "attempts"] == 1).all()
+    # at small n, whether the posed matrix needed the jitter is recorded too
+    small = jittered[jittered["reference"] == "extended"]
+    assert small["posed_positive_definite"].isin([0.0, 1.0]).all()
 
 
 def test_toy_sweep_accuracy_follows_conditioning(toy_rows):
