@@ -47,7 +47,7 @@ import scipy.linalg
 
 from gpcore import kernels, sh, sh_gp, sphere
 from gpcore.likelihood import profiled_log_likelihood_from_factor
-from gpcore.linalg import CholeskyError
+from gpcore.linalg import JITTER_STEPS, CholeskyError
 from gpcore.regression import GaussianProcess, covariance_matrix
 
 from .stress_reference import extended_solver, independent_solver, reference_outputs
@@ -92,7 +92,7 @@ class StressGrid:
     seed: int = 0
 
     @classmethod
-    def from_config(cls, cfg: dict) -> "StressGrid":
+    def from_config(cls, cfg: dict) -> StressGrid:
         unknown = (set(cfg["point_sets"]) | set(cfg["large_point_sets"])) - set(POINT_SETS)
         if unknown:
             raise ValueError(f"stress.point_sets: unknown {sorted(unknown)}; choose from {POINT_SETS}")
@@ -104,7 +104,7 @@ class StressGrid:
                    lmax=int(cfg["lmax"]), test_points=int(cfg["test_points"]), seed=int(cfg["seed"]))
 
     @classmethod
-    def toy(cls) -> "StressGrid":
+    def toy(cls) -> StressGrid:
         """The test suite's sweep: every kernel at its hyperparameter ends, every point set, n = 60 and 300."""
         return cls(hyper={"ks": (0.005, 2.0), "kp0": (0.02, 4.0), "kp1": (0.02, 4.0), "kgd": (1.01, 1.99)},
                    noise_ratios=(0.0, 0.01, 3.0), point_sets=POINT_SETS, small_n=(60,), large_n=(300,),
@@ -275,8 +275,6 @@ def bar_failures(rows: list[dict]) -> list[str]:
     A fallback is recorded when every jittered factorisation has ``attempts > 1``
     and a relative jitter from :data:`gpcore.linalg.JITTER_STEPS`.
     """
-    from gpcore.linalg import JITTER_STEPS
-
     bad = []
     for r in rows:
         what = f"{r['kernel']} {r['value']:g} sn'={r['noise_ratio']:g} {r['point_set']} n={r['n']} " \

@@ -23,8 +23,8 @@ and 35 from a solver's ``solve`` and ``logdet`` in the solver's dtype.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 import scipy.linalg

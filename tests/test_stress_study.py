@@ -18,7 +18,15 @@ from gpcore.linalg import JITTER_STEPS, CholeskyError
 from gpcore.regression import covariance_matrix
 from gpreport.stress_plots import heatmap_figure
 from gpreport.stress_tables import heatmap_grid, stress_markdown, summary
-from gpstudy.stress import POINT_SETS, StressCase, StressGrid, bar_failures, points, run_case, run_sweep
+from gpstudy.stress import (
+    POINT_SETS,
+    StressCase,
+    StressGrid,
+    bar_failures,
+    points,
+    run_case,
+    run_sweep,
+)
 from gpstudy.stress_reference import _ldl_logdet, extended_solver, independent_solver
 
 
