@@ -92,8 +92,17 @@ def check_unit_vectors(dirs, name: str = "dirs", atol: float = 1e-6, *, nonempty
     The message names ``name`` and what is wrong: the shape, the count of
     non-finite rows, or the largest deviation from unit norm; with
     ``nonempty``, also ``n = 0``.
+
+    Directions given in a lower precision than float64 (float32, float16)
+    are renormalised to unit length in float64 after the check: their norms
+    are off by the input's rounding (~1e-7 for float32), and the chordal
+    distances ``sqrt(2 - 2 x.y)`` assume unit vectors, so unrenormalised
+    float32 directions make a smooth kernel's matrix indefinite at that
+    level (ks at ``ls = 2``, ``noise_ratio = 0`` needed a relative jitter of
+    1e-7 instead of none). float64 input is returned as given.
     """
-    d = np.asarray(dirs, dtype=np.float64)
+    raw = np.asarray(dirs)
+    d = np.asarray(raw, dtype=np.float64)
     if d.ndim != 2 or d.shape[1] != 3:
         raise ValueError(f"{name} must have shape (n, 3), got {d.shape}")
     if nonempty and len(d) == 0:
@@ -107,6 +116,8 @@ def check_unit_vectors(dirs, name: str = "dirs", atol: float = 1e-6, *, nonempty
             f"{name} must hold unit vectors: {int((dev > atol).sum())} row(s) have "
             f"| |x|^2 - 1 | > {atol} (largest {dev.max():.3g})"
         )
+    if np.issubdtype(raw.dtype, np.floating) and raw.dtype.itemsize < 8 and len(d):
+        d = d / np.sqrt(np.einsum("ij,ij->i", d, d))[:, None]
     return d
 
 

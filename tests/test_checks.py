@@ -86,3 +86,15 @@ def test_check_mean_and_kernel():
     assert checks.check_kernel(k) is k
     with pytest.raises(ValueError, match="kernel must be a gpcore.kernels.Kernel, got str"):
         checks.check_kernel("ks")
+
+
+def test_lower_precision_directions_are_renormalised_in_float64():
+    check_unit_vectors = checks.check_unit_vectors
+
+    X = np.random.default_rng(1).standard_normal((50, 3))
+    X /= np.linalg.norm(X, axis=1, keepdims=True)
+    d32 = check_unit_vectors(X.astype(np.float32))
+    assert d32.dtype == np.float64 and np.abs(np.einsum("ij,ij->i", d32, d32) - 1.0).max() < 1e-15
+    np.testing.assert_allclose(d32, X, atol=1e-7)
+    # float64 input: values returned as given, bit for bit
+    np.testing.assert_array_equal(check_unit_vectors(X), X)

@@ -193,3 +193,21 @@ def test_indefinite_kernel_raises_clear_cholesky_error():
         GaussianProcess(k, 0.01).fit(X, X[:, 0])
     with pytest.raises(CholeskyError, match="n=100"):
         profiled_log_likelihood(k, 0.01, X, X[:, 0])
+
+
+@pytest.mark.parametrize("ls", [2.0, 4.0])
+def test_float32_directions_need_no_more_jitter_than_float64(ls):
+    """float32 directions are renormalised in float64 (gpcore._checks.check_unit_vectors).
+
+    Before that, their norms (off by ~1e-7) broke the unit-vector assumption of
+    the chordal distances and ks at ls = 2, noise_ratio = 0, n = 100 needed a
+    relative jitter of 1e-7 (1e-8 at ls = 4) where float64 input needs none (1e-12).
+    """
+    X = sphere.fibonacci_sphere(100)
+    t = np.exp(2.0 * X[:, 2])
+    k = kernels.make("ks", ls=ls)
+    info64 = GaussianProcess(k, 0.0).fit(X, t).factorization_info
+    gp32 = GaussianProcess(k, 0.0).fit(X.astype(np.float32), t.astype(np.float32))
+    assert gp32.factorization_info.relative_jitter <= max(info64.relative_jitter, JITTER_STEPS[0])
+    assert np.abs(np.linalg.norm(gp32.X, axis=1) - 1.0).max() < 1e-15
+    _assert_finite(gp32.alpha, gp32.predict(X[::10]))
