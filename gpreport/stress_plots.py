@@ -25,7 +25,8 @@ _DIGITS = 16.0
 def heatmap_figure(grid):
     """The heat map of :func:`gpreport.stress_tables.heatmap_grid`'s frame, one panel per kernel (a Figure)."""
     kernels = list(dict.fromkeys(grid["kernel"]))
-    fig, axes = plt.subplots(1, len(kernels), figsize=(4.2 * len(kernels), 4.0), squeeze=False)
+    fig, axes = plt.subplots(1, len(kernels), figsize=(4.4 * len(kernels), 4.0), squeeze=False,
+                             gridspec_kw={"wspace": 0.3})
     image = None
     for ax, kernel in zip(axes[0], kernels):
         g = grid[grid["kernel"] == kernel]
