@@ -259,10 +259,11 @@ PEAKS = {
     "claims_sh": Peak(137, 1),
     "claims": Peak(1, 1),
     "provenance": Peak(37, 1),
-    # stress: an estimate, not a paper-run measurement: the full sweep's n = 8000 cases hold three
-    # 8000 x 8000 float64 matrices (Q', its Cholesky and L D L^T factors, 1.5 GB)
-    "stress": Peak(1700, 3600),
-    "stress_report": Peak(150, 10),
+    # stress, stress_report: measured on their own target (`make stress`, the schema's default sweep,
+    # 1 BLAS thread, loaded machine), not in the paper run; the n = 8000 cases hold three 8000 x 8000
+    # float64 matrices (Q', its Cholesky and L D L^T factors)
+    "stress": Peak(1973, 1107),
+    "stress_report": Peak(141, 2),
 }
 #: the sizes at which PEAKS were measured (config.yaml's), for ScaledPeak
 PEAK_SCALE = {
