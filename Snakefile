@@ -24,6 +24,8 @@ include: "workflow/rules/sh_setting.smk"
 include: "workflow/rules/report.smk"
 # not in the default target: the claims under data conditions (`make conditions`)
 include: "workflow/rules/conditions.smk"
+# not in the default target: the numerical stress study (`make stress`)
+include: "workflow/rules/stress.smk"
 
 
 rule all:

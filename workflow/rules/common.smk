@@ -356,6 +356,11 @@ PEAKS = {
     "sh_setting": Peak(250, 15),
     "claims": Peak(1, 1),
     "provenance": Peak(37, 1),
+    # stress, stress_report: measured on their own target (`make stress`, the schema's default sweep,
+    # 1 BLAS thread, loaded machine), not in the paper run; the n = 8000 cases hold three 8000 x 8000
+    # float64 matrices (Q', its Cholesky and L D L^T factors)
+    "stress": Peak(1973, 1107),
+    "stress_report": Peak(141, 2),
 }
 #: the sizes at which PEAKS were measured (config.yaml's), for ScaledPeak
 PEAK_SCALE = {
