@@ -28,3 +28,18 @@ def jobs(text):
             if "mem_mb" in res:
                 current["mem_mb"], current["runtime"] = int(res["mem_mb"]), int(res["runtime"])
     return found
+
+
+def run_smoke_targets(root, workdir, targets, timeout=900):
+    """Run the smoke config to ``targets`` in ``workdir``; assert success and that every target is non-empty."""
+    import subprocess
+    import sys
+
+    res = subprocess.run([sys.executable, "-m", "snakemake", "--snakefile", str(root / "Snakefile"),
+                          "--configfile", str(root / "config.smoke.yaml"), "--cores", "2",
+                          "--directory", str(workdir)] + list(targets),
+                         cwd=workdir, capture_output=True, text=True, timeout=timeout, check=False)
+    assert res.returncode == 0, res.stderr[-4000:]
+    for target in targets:
+        assert (workdir / target).stat().st_size > 0, target
+    return res

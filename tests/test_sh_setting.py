@@ -1,8 +1,6 @@
 """The GP setting of the SH study (issue 15, item 6): the sweep's argmin and rank, the per-scene MLE
 summary from hand-made learning records, the per-scene search against run_study, the smoke outputs."""
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -13,6 +11,7 @@ from gpcore import kernels, sh
 from gpreport import sh_setting_tables as tables
 from gpreport.learning_tables import read_learning_results
 from gpstudy import sh_setting, sh_study
+from snakemake_jobs import run_smoke_targets
 
 ROOT = Path(__file__).resolve().parent.parent
 PAPER = (1.5, 0.1)
@@ -155,13 +154,7 @@ def test_sweep_matches_direct_evaluations(toy):
 @pytest.mark.workflow
 def test_smoke_workflow_writes_the_setting_report(tmp_path):
     targets = ["reports/sh_setting.csv", "reports/sh_setting.md", "reports/sh_setting.png"]
-    res = subprocess.run([sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "Snakefile"),
-                          "--configfile", str(ROOT / "config.smoke.yaml"), "--cores", "2",
-                          "--directory", str(tmp_path)] + targets,
-                         cwd=tmp_path, capture_output=True, text=True, timeout=900)
-    assert res.returncode == 0, res.stderr[-4000:]
-    for target in targets:
-        assert (tmp_path / target).stat().st_size > 0, target
+    run_smoke_targets(ROOT, tmp_path, targets)
     t = pd.read_csv(tmp_path / "reports/sh_setting.csv")
     scenes = ["arch", "studio", "sun_sky"]
     assert set(t["part"]) == {"setting", "sweep", "figure6"}

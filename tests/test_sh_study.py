@@ -1,7 +1,5 @@
 """The SH study: Er for all L, the adaptive search, convergence on a band-limited function, tables."""
 
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -13,6 +11,7 @@ from gpcore.equirect import EquirectLookup, pixel_directions
 from gpcore.sphere import directions_from_angles, fibonacci_sphere
 from gpreport import claims, paper_values, sh_claims, sh_tables
 from gpstudy import sh_study
+from snakemake_jobs import run_smoke_targets
 
 ROOT = Path(__file__).resolve().parent.parent
 KGD = kernels.make("kgd", sg=1.5)
@@ -296,13 +295,7 @@ SH_TARGETS = ["reports/figure6.png", "reports/figure6.pdf", "reports/figure6.csv
 
 @pytest.mark.workflow
 def test_smoke_workflow_produces_every_sh_output(tmp_path):
-    res = subprocess.run([sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "Snakefile"),
-                          "--configfile", str(ROOT / "config.smoke.yaml"), "--cores", "2",
-                          "--directory", str(tmp_path)] + SH_TARGETS,
-                         cwd=tmp_path, capture_output=True, text=True, timeout=900)
-    assert res.returncode == 0, res.stderr[-4000:]
-    for target in SH_TARGETS:
-        assert (tmp_path / target).stat().st_size > 0, target
+    run_smoke_targets(ROOT, tmp_path, SH_TARGETS)
     fig6 = pd.read_csv(tmp_path / "reports/figure6.csv")
     assert set(fig6["status"]) <= {"found", "below_n_min", "above_n_max", "median", "no fixed member"}
     med = fig6[fig6["scene"] == "median"]
