@@ -3,24 +3,25 @@ import re
 
 
 def jobs(text):
-    """Snakemake's output -> {job id: {"rule", "threads", "mem_mb", "runtime", "benchmark", "slurm_id"}}.
+    """Snakemake's output -> {job id: {"rule", "threads", "priority", "mem_mb", "runtime", "benchmark", "slurm_id"}}.
 
-    Each job's block ("rule NAME:", then "jobid:", "threads:", "resources:", "benchmark:"
-    lines); ``benchmark`` and ``slurm_id`` only where printed (the latter by the SLURM
-    executor: "Job N has been submitted with SLURM jobid M").
+    Each job's block ("rule NAME:", then "jobid:", "threads:", "priority:", "resources:",
+    "benchmark:" lines); ``threads`` 1 and ``priority`` 0 unless printed; ``benchmark`` and
+    ``slurm_id`` only where printed (the latter by the SLURM executor: "Job N has been
+    submitted with SLURM jobid M").
     """
     found, current = {}, None
     for line in text.splitlines():
         if m := re.match(r"(?:local)?rule (\w+):$", line):
-            current = {"rule": m[1], "threads": 1}
+            current = {"rule": m[1], "threads": 1, "priority": 0}
         elif m := re.match(r"Job (\d+) has been submitted with SLURM jobid (\d+)", line):
             found[int(m[1])]["slurm_id"] = m[2]
-        elif current is None or not (m := re.match(r"\s+(jobid|threads|resources|benchmark): (.*)$", line)):
+        elif current is None or not (m := re.match(r"\s+(jobid|threads|priority|resources|benchmark): (.*)$", line)):
             continue
         elif m[1] == "jobid":
             found[int(m[2])] = current
-        elif m[1] == "threads":
-            current["threads"] = int(m[2])
+        elif m[1] in ("threads", "priority"):
+            current[m[1]] = int(m[2])
         elif m[1] == "benchmark":
             current["benchmark"] = m[2]
         else:

@@ -87,6 +87,20 @@ def test_each_job_declares_the_memory_and_time_its_benchmark_recorded(smoke_dir)
             assert record["max_rss"] <= job["mem_mb"], (job, record["max_rss"])
     assert len(short) < len(jobs) / 2, short
 
+def test_the_sh_study_jobs_start_before_the_learning_stage(tmp_path):
+    """The SH reference and search need only the scenes: they outrank every learning job, on one thread,
+    so that on 2 cores they overlap the learning stage instead of running alone after it."""
+    dry = _run(["--configfile", str(ROOT / "config.yaml"), "--cores", "2", "--dry-run", "--directory", str(tmp_path)],
+               tmp_path)
+    assert dry.returncode == 0, dry.stderr[-3000:]
+    jobs = list(snakemake_jobs.jobs(dry.stdout + dry.stderr).values())
+    early = [j for j in jobs if j["rule"] in ("sh_reference", "sh_errors")]
+    learning = [j for j in jobs if j["rule"] in ("learn", "support_profile", "figure4_grid", "reconstruct")]
+    assert len(early) == 2 and learning
+    assert min(j["priority"] for j in early) > max(j["priority"] for j in learning) >= 4000
+    assert {j["rule"]: j["threads"] for j in jobs if j["rule"].startswith("sh_")}.get("sh_errors") == 1
+
+
 @pytest.mark.parametrize(
     "patch, key",
     [

@@ -207,6 +207,13 @@ def largest_n_first(wildcards):
     return int(wildcards.n)
 
 
+#: Priority of the SH study's reference and search jobs, above every `largest_n_first`: they depend
+#: only on the scenes and take minutes, so they start first and overlap the learning stage on the
+#: other core instead of running alone after it (one thread each: on 2 cores they used 1.2-1.4 of
+#: the 2 threads they were given, benchmark cpu_time over wall).
+SCENES_ONLY_PRIORITY = 100_000
+
+
 # ---- the conditions study (conditions.smk): one derived config per named data condition
 
 

@@ -61,7 +61,7 @@ rule sh_setting_search:
         "logs/sh_setting_search/sh_setting_search.log",
     benchmark:
         "results/benchmarks/sh_setting_search/sh_setting_search.tsv"
-    threads: 2
+    threads: 1
     resources:
         mem_mb=peak_mem_mb("sh_setting_search"),
         runtime=peak_runtime("sh_setting_search"),
@@ -88,7 +88,7 @@ rule sh_setting_sweep:
         "logs/sh_setting_sweep/sh_setting_sweep.log",
     benchmark:
         "results/benchmarks/sh_setting_sweep/sh_setting_sweep.tsv"
-    threads: 2
+    threads: 1
     resources:
         mem_mb=peak_mem_mb("sh_setting_sweep"),
         runtime=peak_runtime("sh_setting_sweep"),

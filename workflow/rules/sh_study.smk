@@ -39,6 +39,7 @@ rule sh_reference:
         "logs/sh_reference/sh_reference.log",
     benchmark:
         "results/benchmarks/sh_reference/sh_reference.tsv"
+    priority: SCENES_ONLY_PRIORITY
     threads: 2
     resources:
         mem_mb=peak_mem_mb("sh_reference"),
@@ -66,7 +67,8 @@ rule sh_errors:
         "logs/sh_errors/sh_errors.log",
     benchmark:
         "results/benchmarks/sh_errors/sh_errors.tsv"
-    threads: 2
+    priority: SCENES_ONLY_PRIORITY
+    threads: 1
     resources:
         mem_mb=peak_mem_mb("sh_errors"),
         runtime=peak_runtime("sh_errors"),
