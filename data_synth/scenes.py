@@ -78,7 +78,7 @@ from .render import (
     tile_pattern,
 )
 
-__all__ = ["SCENE_KINDS", "default_params", "generate", "light_layers", "source_share_limit", "spectral_rgb"]
+__all__ = ["SCENE_KINDS", "DEGENERATE_KINDS", "default_params", "generate", "light_layers", "source_share_limit", "spectral_rgb"]
 
 
 def _shares(p, *names) -> dict:
@@ -593,6 +593,16 @@ def _paint_trunks(out, d, trunks, bark_tex, rgb):
         out[trunk, 1] = 0.0
 
 
+def _constant(h, w, rng, p):
+    """A uniform map of luminance ``value`` (0: all black): the degenerate scene of the workflow's tests.
+
+    No sources and no texture; every sample set of it is constant, so the
+    learning and regression stages skip it (gpcore.values.degenerate_reason)
+    while the SH study sees its one coefficient ``c_00``.
+    """
+    return np.full((h, w, 1, 3), p["value"])
+
+
 # ----------------------------------------------------------------------------- registry and API
 
 _DIALS = {"source_share": 1.0, "texture_amplitude": 1.0, "photo_noise": 0.0}
@@ -619,7 +629,10 @@ _REGISTRY = {  # kind: (function, defaults, the names of its sources' shares in 
                                        "leaf_area_index": 2.5, "canopy_frequency": 6.0, "canopy_octaves": 6,
                                        "n_trunks": 40}, ("sun",)),
 }
+#: the procedural scene set; the registry also holds the degenerate kinds, made for tests
 SCENE_KINDS: tuple[str, ...] = tuple(_REGISTRY)
+_REGISTRY["constant"] = (_constant, {"value": 1.0}, ())
+DEGENERATE_KINDS: tuple[str, ...] = ("constant",)
 
 _RANGES = {  # (low, high) inclusive, for parameters whose range matters; others must be >= 0
     "sun_elevation_deg": (0.5, 90.0), "sun_radius_deg": (1e-3, 5.0), "n_softboxes": (1, 3), "n_windows": (1, 4),
@@ -637,7 +650,7 @@ _RANGES = {  # (low, high) inclusive, for parameters whose range matters; others
 
 def _kind(kind) -> tuple:
     if kind not in _REGISTRY:
-        raise ValueError(f"unknown scene kind {kind!r}; known: {', '.join(SCENE_KINDS)}")
+        raise ValueError(f"unknown scene kind {kind!r}; known: {', '.join(SCENE_KINDS + DEGENERATE_KINDS)}")
     return _REGISTRY[kind]
 
 
@@ -736,7 +749,9 @@ def generate(kind: str, width: int, height: int, seed: int, params: dict | None 
     at the level ``photo_noise``.
     """
     layers, shares, p = _render(kind, width, height, seed, params)
-    rgb = _photo_noise(mix_lights(layers, shares)[0], p["photo_noise"], seed)
+    # a kind without sources is its reference light as it is (which may then be black)
+    mixed = mix_lights(layers, shares)[0] if shares else layers[:, :, 0]
+    rgb = _photo_noise(mixed, p["photo_noise"], seed)
     if not np.isfinite(rgb).all() or (rgb < 0).any():
         raise RuntimeError(f"scene kind {kind!r} produced non-finite or negative radiance")  # a bug, not user input
     return rgb.astype(np.float32)

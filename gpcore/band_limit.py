@@ -19,6 +19,9 @@ a pole a column continues half a turn away in ``phi``.
 :func:`resample` changes the resolution: an integer downscale averages blocks
 of pixels by solid angle (the power is kept); any other size looks the map
 up bilinearly at the new pixel centres (:class:`gpcore.equirect.EquirectLookup`).
+
+:func:`coefficient_band_limit` reads the band limit off a map's SH coefficients:
+the lowest degree above which they carry (almost) no energy.
 """
 
 from __future__ import annotations
@@ -27,8 +30,9 @@ import numpy as np
 
 from ._checks import check_integer, check_nonnegative
 from .equirect import EquirectLookup, pixel_directions, pixel_solid_angles
+from .metrics import prefix_sums
 
-__all__ = ["FILTER_KINDS", "prefilter", "resample"]
+__all__ = ["FILTER_KINDS", "prefilter", "resample", "coefficient_band_limit"]
 
 FILTER_KINDS = ("gaussian", "box")
 # the Gaussian is cut at this many standard deviations
@@ -126,3 +130,25 @@ def resample(image, height: int) -> np.ndarray:
         d = pixel_directions(height, 2 * height).reshape(-1, 3)
         out = np.stack([EquirectLookup(img[..., c])(d).reshape(height, 2 * height) for c in range(C)], axis=-1)
     return out[..., 0] if flat else out
+
+
+def coefficient_band_limit(coefficients, tolerance: float) -> np.ndarray:
+    """The band limit ``B`` of SH coefficients: the smallest ``l`` whose higher degrees hold no energy.
+
+    With ``E(l) = sum_{l' <= l} sum_m c_{l'm}^2`` (prefix sums over the degrees
+    ``0 .. lmax`` of the ``(lmax+1)^2`` rows of ``coefficients``), ``B`` is the
+    smallest ``l`` with ``E(lmax) - E(l) <= tolerance * E(lmax)``: the relative
+    energy of the degrees above ``B`` is at most ``tolerance``. A constant map
+    has ``B = 0``; so has an all-zero one (no energy anywhere). ``B = lmax``
+    means no band limit was found up to the reference's degree. Extra axes of
+    ``coefficients`` (e.g. one column per scene) give one ``B`` each.
+    """
+    c = np.asarray(coefficients, dtype=np.float64)
+    lmax = int(round(np.sqrt(c.shape[0] if c.ndim else 0))) - 1
+    if c.ndim == 0 or lmax < 0 or (lmax + 1) ** 2 != c.shape[0] or not np.isfinite(c).all():
+        raise ValueError(f"coefficients must be finite with (lmax+1)^2 rows, got shape {c.shape}")
+    if not (np.isfinite(tolerance) and 0 <= tolerance < 1):
+        raise ValueError(f"tolerance must lie in [0, 1), got {tolerance!r}")
+    energy = prefix_sums(c**2, lmax)  # (lmax+1, ...)
+    above = energy[-1] - energy  # energy of the degrees above l
+    return np.argmax(above <= tolerance * energy[-1], axis=0)

@@ -19,10 +19,13 @@ import numpy as np
 
 from .equirect import pixel_solid_angles
 
-__all__ = ["VALUE_KINDS", "solid_angle_median", "log_luminance", "map_values"]
+__all__ = ["VALUE_KINDS", "CONSTANT_RTOL", "solid_angle_median", "log_luminance", "map_values", "degenerate_reason"]
 
 #: scalars a map can feed to the GP
 VALUE_KINDS = ("luminance", "log_luminance")
+#: a map whose luminance spread ``max - min`` is at most this fraction of ``max |Y|`` is constant
+#: (float32 rounding of a constant map through a prefilter stays far below it)
+CONSTANT_RTOL = 1e-6
 
 
 def solid_angle_median(y: np.ndarray) -> float:
@@ -60,3 +63,29 @@ def map_values(y: np.ndarray, kind: str = "luminance", eps: float | None = None)
             raise ValueError("value log_luminance needs eps (config key value_floor)")
         return log_luminance(y, eps)
     raise ValueError(f"value must be one of {VALUE_KINDS}, got {kind!r}")
+
+
+def degenerate_reason(y: np.ndarray, rtol: float = CONSTANT_RTOL) -> str | None:
+    """Why an ``(H, W)`` luminance map cannot be learned from, or ``None`` if it can.
+
+    A map is degenerate when it is constant to the relative tolerance ``rtol``:
+    ``max Y - min Y <= rtol * max |Y|``, which includes the all-black map. Every
+    sample set of such a map is constant, so the profiled likelihood (eq 25) is
+    unbounded and its RMSE aggregates say nothing about a kernel; its SH
+    expansion is ``c_00`` alone. Non-finite values are a broken map, not a
+    degenerate one: ``ValueError``.
+    """
+    y = np.asarray(y, dtype=np.float64)
+    if y.ndim != 2 or not y.size:
+        raise ValueError(f"expected a non-empty (H, W) map, got shape {y.shape}")
+    if not np.isfinite(y).all():
+        raise ValueError("the map has non-finite luminance values")
+    if not (np.isfinite(rtol) and rtol >= 0):
+        raise ValueError(f"rtol must be a non-negative number, got {rtol!r}")
+    top = float(np.max(np.abs(y)))
+    if top == 0.0:
+        return "all-black map (luminance 0 everywhere)"
+    spread = float(np.ptp(y))
+    if spread <= rtol * top:
+        return f"constant map (luminance {float(np.mean(y)):.6g}, relative spread {spread / top:.3g} <= {rtol:g})"
+    return None

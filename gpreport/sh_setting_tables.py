@@ -50,7 +50,7 @@ def _median_of(values: pd.Series, flagged: pd.Series) -> tuple:
     return float(values.median()), 0, "all flagged"
 
 
-def mle_settings(df: pd.DataFrame, kernel: str, scenes) -> pd.DataFrame:
+def mle_settings(df: pd.DataFrame, kernel: str, scenes, fallback=None) -> pd.DataFrame:
     """Per scene, the MLE optimum ``(v, sn')`` of ``kernel``: its median over rotations and N.
 
     ``df`` is :func:`gpreport.learning_tables.read_learning_results`. Each
@@ -63,11 +63,19 @@ def mle_settings(df: pd.DataFrame, kernel: str, scenes) -> pd.DataFrame:
     the mean: the learned ``sn'`` falls with N (the paper's Table 2) and one
     rotation can miss a source, so the median is the typical optimum of the
     scene, not pulled by one dataset. A scene without MLE records of
-    ``kernel`` is a ``ValueError``.
+    ``kernel`` is a ``ValueError``, unless ``fallback`` (``{scene: (param,
+    value, noise_ratio, why)}``, e.g. the paper's setting for a degenerate scene
+    the learning skipped) gives it a setting; ``value_from`` then says ``why``.
     """
     sub = df[(df["kernel"] == kernel) & (df["criterion"] == "mle")]
     rows = []
     for scene in scenes:
+        if scene in (fallback or {}):
+            param, v, sn, why = fallback[scene]
+            rows.append({"scene": scene, "kernel": kernel, "param": param, "value": v, "noise_ratio": sn, "records": 0,
+                         "value_unflagged": 0, "noise_ratio_unflagged": 0, "value_from": why,
+                         "noise_ratio_from": why, "learning_n": ""})
+            continue
         g = sub[sub["scene"] == scene]
         if not len(g):
             raise ValueError(f"no MLE learning record of kernel {kernel!r} for scene {scene!r} "
@@ -124,6 +132,22 @@ def sweep_table(sw: dict, scenes, paper, mle: pd.DataFrame) -> pd.DataFrame:
     df["ratio_gp_ipi"] = df["er_gp"] / df["er_ipi"]
     df["settings_swept"] = len(settings)
     return df
+
+
+def scene_columns(res: dict, scenes, source="the SH study") -> dict:
+    """The SH study's per-scene arrays (``n_needed``, ``status``, ``er_at_gp_n``) at ``scenes`` only, in that order.
+
+    The setting stage takes the scenes of both the learning and the SH study
+    (scenes.<name>.studies), so the SH study may hold more; one it lacks is a
+    ``ValueError`` naming ``source``.
+    """
+    held = [str(s) for s in res["scenes"]]
+    missing = [s for s in scenes if s not in held]
+    if missing:
+        raise ValueError(f"{source}: lacks scene(s) {missing}; it holds {held}")
+    idx = [held.index(s) for s in scenes]
+    return {**res, "scenes": np.array(list(scenes)),
+            **{k: np.asarray(res[k])[:, idx] for k in ("n_needed", "status", "er_at_gp_n")}}
 
 
 def figure6_rows(res: dict, scenes, degrees, setting: str, values: pd.DataFrame) -> pd.DataFrame:

@@ -158,7 +158,8 @@ def samples_needed_table(res, scenes, degrees) -> pd.DataFrame:
 
     ``n_<method>`` is the lattice ``n`` (``-1`` above ``n_max``), ``status_<method>``
     its search status, ``ratio_ipi_gp`` the scene's ``n_IPI / n_GP`` where both
-    were found. The summary row (``scene`` = :data:`SAMPLES_SUMMARY`) counts the
+    were found, ``band_limit`` the scene's (no search above it). The summary row
+    (``scene`` = :data:`SAMPLES_SUMMARY`) counts the
     scenes that reached the target per method (``reached_<m>``: found or at
     ``n_min``) and averages over the fixed set of ``both_found`` scenes where the GP
     and IPI both found their n: ``n_<m>`` (LSQ only if found on all of them),
@@ -166,13 +167,14 @@ def samples_needed_table(res, scenes, degrees) -> pd.DataFrame:
     over those scenes (``*_se``).
     """
     degrees = [int(L) for L in degrees if 1 <= L <= res["L"][-1]]
+    band_limit = _band_limits(res)[0]
     rows = []
     for L in degrees:
         j = L - 1
         for t, target in enumerate(res["targets"]):
             per = []
             for s, scene in enumerate(scenes):
-                row = {"scene": scene, "L": L, "target": target}
+                row = {"scene": scene, "L": L, "target": target, "band_limit": int(band_limit[s])}
                 for m, name in enumerate(METHODS):
                     row[f"n_{name}"] = int(res["n_needed"][m, s, j, t])
                     row[f"status_{name}"] = STATUS[int(res["status"][m, s, j, t])]
@@ -198,6 +200,8 @@ def study_summary(res, scenes) -> dict:
     status = np.asarray(res["status"])
     return {
         "scenes": list(scenes),
+        "band_limits": {s: int(b) for s, b in zip(scenes, _band_limits(res)[0])},
+        "zero_reference": [s for s, z in zip(scenes, _band_limits(res)[1]) if z],
         "lattice_points": int(len(res["lattice"])),
         "evaluations_gp_ipi": int(len(res["evaluated_n"])),
         "evaluations_lsq": int(len(res["evaluated_n_lsq"])),
@@ -265,7 +269,32 @@ def figure6_markdown(table: pd.DataFrame, paper: pd.DataFrame) -> str:
 
 def _flagged(n, status, n_min, n_max) -> str:
     """A sample count for a table: the number, or ``<=n_min`` / ``>n_max`` for a flagged search."""
-    return {0: f"{int(n)}", 1: f"<={n_min}", 2: f">{n_max}", 3: "not searched"}[int(status)]
+    return {0: f"{int(n)}", 1: f"<={n_min}", 2: f">{n_max}", 3: "not searched", 4: "above band limit"}[int(status)]
+
+
+def _band_limits(res) -> tuple[np.ndarray, np.ndarray]:
+    """``(band_limit, zero_reference)`` per scene of a study's arrays (``lmax`` and False if it has none)."""
+    S = np.asarray(res["status"]).shape[1]
+    return (np.asarray(res.get("band_limit", np.full(S, int(res["L"][-1])))),
+            np.asarray(res.get("zero_reference", np.zeros(S, bool))))
+
+
+def band_limit_note(res, scenes) -> str:
+    """A Markdown paragraph on the scenes band-limited below ``lmax`` (not searched above ``B``); "" if none.
+
+    A scene with no reference energy (all black) is named apart: eq 39 has no meaning for it.
+    """
+    lmax = int(res["L"][-1])
+    band_limit, zero_reference = _band_limits(res)
+    limited = [f"{s} B = {int(b)}" for s, b, z in zip(scenes, band_limit, zero_reference) if b < lmax and not z]
+    zero = [s for s, z in zip(scenes, zero_reference) if z]
+    parts = []
+    if limited:
+        parts.append("Band-limited scenes (reference energy above degree B below sh_study.band_limit_tolerance; "
+                     f"no search at L > B, 'above band limit'): {', '.join(limited)}.")
+    if zero:
+        parts.append(f"No reference energy, so no Er (eq 39), nothing searched: {', '.join(zero)}.")
+    return "\n" + " ".join(parts) + "\n" if parts else ""
 
 
 def _mean_cell(mean, se, reached) -> str:

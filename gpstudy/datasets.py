@@ -17,6 +17,7 @@ datasets (:func:`read_sample_file`).
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass
 
 import numpy as np
@@ -148,8 +149,43 @@ def read_sample_file(path) -> dict:
     return rec
 
 
+def read_scene_info(paths) -> dict:
+    """``{scene: {"degenerate": bool, "reason": str | None}}`` from the scene jobs' info files.
+
+    Each file (``results/scenes/<scene>.json``, written by the scene job with
+    :func:`gpcore.values.degenerate_reason`) names its scene; a file lacking a
+    field is a ``ValueError`` naming it.
+    """
+    out = {}
+    for path in paths:
+        with open(path) as fh:
+            rec = json.load(fh)
+        missing = [k for k in ("scene", "degenerate", "reason") if k not in rec]
+        if missing:
+            raise ValueError(f"{path}: lacks field(s) {missing} of a scene info file")
+        out[rec["scene"]] = {"degenerate": bool(rec["degenerate"]), "reason": rec["reason"]}
+    return out
+
+
+def degenerate_scenes(info) -> dict:
+    """``{scene: reason}`` of the degenerate scenes of :func:`read_scene_info`'s ``info``, in its order."""
+    return {s: rec["reason"] for s, rec in info.items() if rec["degenerate"]}
+
+
+def require_learnable(info_path, key) -> None:
+    """``ValueError`` naming the config ``key`` if the scene of ``info_path`` is degenerate.
+
+    For the sections that show one scene's learned or reconstructed map
+    (``learning.figure4.scene``, ``regression.scene``): a degenerate scene has none.
+    """
+    ((scene, rec),) = read_scene_info([info_path]).items()
+    if rec["degenerate"]:
+        raise ValueError(f"{key}: scene {scene!r} is degenerate ({rec['reason']}): the learning skips it, so it "
+                         "has nothing to show; choose another scene")
+
+
 def load_sample_sets(paths, maps=None, resolution=None, clamp_quantile=DEFAULT_CLAMP_QUANTILE,
-                     log_floor=DEFAULT_LOG_FLOOR) -> Datasets:
+                     log_floor=DEFAULT_LOG_FLOOR, skip_scenes=()) -> Datasets:
     """Datasets from sample files (:func:`read_sample_file`), one per file, in the order of ``paths``.
 
     Each dataset is labelled ``(scene, r)`` by its file's own fields, so the
@@ -163,13 +199,17 @@ def load_sample_sets(paths, maps=None, resolution=None, clamp_quantile=DEFAULT_C
     (:func:`gpcore.metrics.scene_scales` with ``clamp_quantile`` and
     ``log_floor``: the config's ``metrics`` block); a file whose scene has no
     map then fails, naming the file, and so does a scene whose map has no
-    positive median (naming the scene).
+    positive median (naming the scene). A file whose scene is in
+    ``skip_scenes`` (the degenerate ones, :func:`degenerate_scenes`) is left
+    out; if none is left, ``ValueError``.
     """
     if not len(paths):
         raise ValueError("paths: need at least one sample file")
     targets, rotations, labels, source, base = [], [], [], {}, None
     for path in paths:
         rec = read_sample_file(path)
+        if rec["scene"] in skip_scenes:
+            continue
         label = (rec["scene"], rec["r"])
         if base is None:
             base = fibonacci_sphere(rec["n"])
@@ -186,6 +226,9 @@ def load_sample_sets(paths, maps=None, resolution=None, clamp_quantile=DEFAULT_C
         targets.append(rec["values"])
         rotations.append(rec["rotation"])
         labels.append(label)
+    if not labels:
+        raise ValueError(f"no dataset left: the scenes of every sample file are skipped ({sorted(skip_scenes)} "
+                         "are degenerate)")
     extra = {}
     if maps is not None:
         P, w = eval_grid(resolution)

@@ -30,7 +30,12 @@ small bright source is hit or missed): the search then still returns a
 genuine crossing (met at ``n``, missed at the lattice point below) and counts
 the evaluated points above it that miss the target again (``recrossings``).
 A target not met at ``n_max`` is reported as ``above_n_max``, one met already
-at ``n_min`` as ``below_n_min``. The report tables, Figure 6 and the claims
+at ``n_min`` as ``below_n_min``. A scene whose reference carries no energy
+above a degree ``B`` (:func:`gpcore.band_limit.coefficient_band_limit`) is
+not searched at ``L > B`` (``above_band_limit``; a constant map has
+``B = 0``). A scene with no reference energy at all (an all-black map) has no
+``Er`` (eq 39 divides by its zero norm): its entries hold the absolute
+squared error instead, and its band limit 0 keeps them out of every search. The report tables, Figure 6 and the claims
 are built from :func:`run_study`'s arrays in :mod:`gpreport.sh_tables`.
 """
 
@@ -42,6 +47,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from gpcore import sh, sh_rotation, spectral
+from gpcore.band_limit import coefficient_band_limit
 from gpcore.kernels import Kernel
 from gpcore.metrics import prefix_sums
 from gpcore.regression import GaussianProcess
@@ -64,8 +70,8 @@ __all__ = [
 ]
 
 METHODS = ("gp", "ipi", "lsq")
-#: status codes of a search: 0, 1, 2, 3
-STATUS = ("found", "below_n_min", "above_n_max", "not_searched")
+#: status codes of a search: 0, 1, 2, 3, 4
+STATUS = ("found", "below_n_min", "above_n_max", "not_searched", "above_band_limit")
 
 
 # --------------------------------------------------------------------------- the search
@@ -234,7 +240,9 @@ class SHStudy:
             raise ValueError(f"references must be ({M}, {len(self.lookups)}), got {self.references.shape}")
         self.angles = np.asarray(self.angles, dtype=np.float64)
         self._a = spectral.legendre_coefficients(self.kernel, self.lmax)
-        self._norm = prefix_sums(self.references**2, self.lmax)  # (L+1, S), rotation invariant
+        norm = prefix_sums(self.references**2, self.lmax)  # (L+1, S), rotation invariant
+        self.zero_reference = norm[-1] == 0.0  # (S,): no Er (module docstring)
+        self._norm = np.where(norm > 0.0, norm, 1.0)
         self._refs = rotate_z(self.references, -self.angles).reshape(M, -1)  # column s*R + r
 
     def samples(self, n: int):
@@ -312,7 +320,8 @@ class _RotationMemo:
         return out
 
 
-def run_study(study: SHStudy, n_min: int, n_max: int, tolerance: float, targets, degrees=None, log=None) -> dict:
+def run_study(study: SHStudy, n_min: int, n_max: int, tolerance: float, targets, degrees=None, log=None,
+              band_limit_tolerance=None) -> dict:
     """Adaptive search of ``n`` for every (method, scene, L, target); arrays for the tables.
 
     Two searches on one lattice. (1) GP and IPI together (IPI costs little
@@ -321,9 +330,13 @@ def run_study(study: SHStudy, n_min: int, n_max: int, tolerance: float, targets,
     whose nested fits cost ``O(M^3)`` per n whatever n: first at every n the
     GP settled on (Figure 6 compares it there), then its own search at every
     L or at ``degrees``, reusing those. Combinations outside ``degrees`` are
-    ``not_searched``.
+    ``not_searched``. With ``band_limit_tolerance``, each scene's band limit
+    ``B`` (:func:`gpcore.band_limit.coefficient_band_limit` of its reference)
+    keeps every ``L > B`` out of both searches (``above_band_limit``); without
+    it ``B = lmax``.
 
-    Returns a dict of arrays: ``lattice``, ``targets``, ``L`` (1..lmax);
+    Returns a dict of arrays: ``lattice``, ``targets``, ``L`` (1..lmax),
+    ``band_limit`` and ``zero_reference`` ``(S,)``;
     per combination ``(3, S, lmax, T)``: ``n_needed`` (-1 when not reached),
     ``status``, ``recrossings`` and ``er_at_gp_n`` (each method's ``Er`` at
     the GP's n, averaged over rotations; NaN where the GP reached no n);
@@ -336,7 +349,10 @@ def run_study(study: SHStudy, n_min: int, n_max: int, tolerance: float, targets,
     lattice = geometric_lattice(int(n_min), int(n_max), float(tolerance))
     L = np.arange(1, study.lmax + 1)
     searched = np.ones(study.lmax, bool) if degrees is None else np.isin(L, list(degrees))
-    active = np.stack([np.ones(study.lmax, bool), searched])[:, None, :, None]
+    band_limit = (np.full(len(study.lookups), study.lmax) if band_limit_tolerance is None
+                  else coefficient_band_limit(study.references, band_limit_tolerance))
+    within = (L[None, :] <= band_limit[:, None])[None, :, :, None]  # (1, S, L, 1)
+    active = np.stack([np.ones(study.lmax, bool), searched])[:, None, :, None] & within
     memo = _RotationMemo(study)
     res = adaptive_search(memo.evaluator(("gp", "ipi")), lattice, targets, active=active, log=log)
     gp_index = res.index[0]  # (S, L, T)
@@ -346,7 +362,10 @@ def run_study(study: SHStudy, n_min: int, n_max: int, tolerance: float, targets,
         known[int(k)] = lsq_at(int(lattice[k]))
         if log is not None:
             log(f"least squares at the GP's n={lattice[k]} ({len(known)} so far)")
-    lsq = adaptive_search(lsq_at, lattice, targets, active=searched[None, None, :, None], known=known, log=log)
+    lsq = adaptive_search(lsq_at, lattice, targets, active=searched[None, None, :, None] & within, known=known,
+                          log=log)
+    status = np.concatenate([res.status, lsq.status])
+    status[np.broadcast_to(~within, status.shape)] = STATUS.index("above_band_limit")
     er_rotations = memo.at_gp_n(lattice, gp_index)
     timings = np.array(study.timings, dtype=object).reshape(-1, 3)
     return {
@@ -354,7 +373,9 @@ def run_study(study: SHStudy, n_min: int, n_max: int, tolerance: float, targets,
         "targets": np.asarray(targets, float),
         "L": L,
         "n_needed": np.concatenate([res.n, lsq.n]),
-        "status": np.concatenate([res.status, lsq.status]),
+        "status": status,
+        "band_limit": band_limit,
+        "zero_reference": study.zero_reference,
         "recrossings": np.concatenate([res.recrossings, lsq.recrossings]),
         "er_at_gp_n": er_rotations.mean(axis=2),
         "er_at_gp_n_rotations": er_rotations,

@@ -106,3 +106,36 @@ def test_resample_down_keeps_power_and_up_interpolates():
 def test_directions_helper_matches_the_grid():  # the test helper's geometry is the module's
     theta, phi = pixel_angles(4, 8)
     np.testing.assert_allclose(directions_from_angles(theta, phi), pixel_directions(4, 8))
+
+
+# ---- the band limit of SH coefficients
+
+
+def test_coefficient_band_limit_of_exactly_band_limited_coefficients():
+    from gpcore.band_limit import coefficient_band_limit
+
+    rng = np.random.default_rng(3)
+    c = np.zeros((7 + 1) ** 2)
+    c[: (3 + 1) ** 2] = rng.normal(size=16)  # degrees 0..3 only
+    assert coefficient_band_limit(c, 0.0) == 3
+    c2 = c.copy()
+    c2[60] = 1e-7 * np.linalg.norm(c)  # 1e-14 of the energy at degree 7
+    assert coefficient_band_limit(c2, 1e-12) == 3 and coefficient_band_limit(c2, 0.0) == 7
+    np.testing.assert_array_equal(coefficient_band_limit(np.stack([c, c2, np.zeros_like(c)], axis=1), 0.0), [3, 7, 0])
+    for bad in (np.ones(5), np.full(4, np.nan)):
+        with pytest.raises(ValueError, match=r"\(lmax\+1\)\^2 rows"):
+            coefficient_band_limit(bad, 1e-8)
+    with pytest.raises(ValueError, match="tolerance"):
+        coefficient_band_limit(c, 1.0)
+
+
+def test_a_constant_maps_band_limit_is_zero_at_the_default_tolerance():
+    """The quadrature of a constant map leaves ~1e-10 of its energy above degree 0 (not exactly 0):
+    the schema's default tolerance 1e-8 reads it as band limit 0, a harmonic of degree 2 as 2."""
+    from gpcore.band_limit import coefficient_band_limit
+
+    y = np.ones((32, 64))
+    assert coefficient_band_limit(sh.equirect_quadrature_coefficients(y, 8, nodes=2), 1e-8) == 0
+    d = pixel_directions(32, 64)
+    y2 = 1.0 + 0.5 * (3 * d[..., 2] ** 2 - 1)  # Y_00 and Y_20 only
+    assert coefficient_band_limit(sh.equirect_quadrature_coefficients(y2, 8, nodes=2), 1e-8) == 2

@@ -356,3 +356,32 @@ def test_known_values_are_used_not_recomputed():
     res = sh_study.adaptive_search(evaluate, lattice, [0.05], known={0: np.array([1.0]), 19: np.array([0.05])})
     assert 1 not in calls and 20 not in calls
     assert res.n[0, 0] == 20 and list(res.evaluated[:2]) == [0, 19]
+
+
+def test_run_study_skips_the_degrees_above_each_scenes_band_limit():
+    """A scene band-limited at 2, a constant one (B = 0) and a black one (no reference energy): no search
+    above B, status above_band_limit, no NaN and no division by the black scene's zero norm."""
+    c, f = band_limited(seed=5, band=2, lmax=5)
+    const = np.zeros_like(c)
+    const[0] = np.sqrt(4 * np.pi)  # the map 1
+    study = sh_study.SHStudy(KGD, 0.1, 5, sh_study.rotation_angles(1, 2),
+                             [f, lambda d: np.ones(len(d)), lambda d: np.zeros(len(d))],
+                             np.stack([c, const, np.zeros_like(c)], axis=1), 1e-4)
+    res = sh_study.run_study(study, 20, 200, 0.2, [1e-3, 1e-2], band_limit_tolerance=1e-12)
+    np.testing.assert_array_equal(res["band_limit"], [2, 0, 0])
+    np.testing.assert_array_equal(res["zero_reference"], [False, False, True])
+    above = sh_study.STATUS.index("above_band_limit")
+    L = res["L"]
+    assert np.all(res["status"][:, 0, L > 2] == above) and np.all(res["status"][:, 0, L <= 2] != above)
+    assert np.all(res["status"][:, 1:] == above)  # nothing searched for the constant and black maps
+    assert np.all(np.isfinite(res["er_gp_ipi"])) and np.all(np.isfinite(res["er_lsq"]))
+    unlimited = sh_study.run_study(study, 20, 200, 0.2, [1e-3, 1e-2])  # without a tolerance: every L searched
+    assert not np.any(unlimited["status"] == above) and np.all(unlimited["band_limit"] == 5)
+    summary = sh_tables.study_summary(res, ["two", "flat", "black"])
+    assert summary["band_limits"] == {"two": 2, "flat": 0, "black": 0} and summary["zero_reference"] == ["black"]
+    note = sh_tables.band_limit_note(res, ["two", "flat", "black"])
+    assert "two B = 2" in note and "flat B = 0" in note and "no Er (eq 39)" in note and "black" in note
+    table = sh_tables.samples_needed_table(res, ["two", "flat", "black"], [2, 4])
+    flat = table[(table["scene"] == "flat") & (table["L"] == 4)]
+    assert set(flat["status_gp"]) == {"above_band_limit"} and set(flat["band_limit"]) == {0}
+    assert "above band limit" in sh_tables.samples_markdown(table, 20, 200)

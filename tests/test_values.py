@@ -97,3 +97,39 @@ def test_every_script_reading_values_gets_the_value_spec_from_its_rule():
         assert want in by_script[name], f"rule of {name} must pass {want}"
     sh = (ROOT / "workflow/rules/sh_study.smk").read_text()
     assert re.search(r'^SH_VALUE = "luminance"$', sh, flags=re.M)
+
+
+# ---- degenerate maps: constant to a relative tolerance, black included
+
+
+def test_degenerate_reason_names_constant_and_black_maps():
+    from gpcore.values import CONSTANT_RTOL, degenerate_reason
+
+    assert degenerate_reason(np.zeros((4, 8))).startswith("all-black")
+    assert degenerate_reason(np.full((4, 8), 2.5)).startswith("constant map (luminance 2.5")
+    wobble = np.full((4, 8), 3.0)
+    wobble[1, 2] *= 1 + 0.5 * CONSTANT_RTOL  # float32 rounding of a constant map: still constant
+    assert degenerate_reason(wobble) is not None
+    wobble[1, 2] = 3.0 * (1 + 10 * CONSTANT_RTOL)  # a real (if tiny) feature
+    assert degenerate_reason(wobble) is None
+    assert degenerate_reason(np.arange(32.0).reshape(4, 8)) is None
+    assert degenerate_reason(np.full((4, 8), 2.5), rtol=0.0) is not None  # exactly constant
+    with pytest.raises(ValueError, match="non-finite"):
+        degenerate_reason(np.array([[1.0, np.nan]]))
+    with pytest.raises(ValueError, match=r"\(H, W\) map"):
+        degenerate_reason(np.ones(5))
+
+
+def test_the_constant_scene_kind_is_degenerate():
+    from data_synth import scenes
+    from gpcore.equirect import luminance
+    from gpcore.values import degenerate_reason
+
+    assert "constant" in scenes.DEGENERATE_KINDS and "constant" not in scenes.SCENE_KINDS
+    one = scenes.generate("constant", 16, 8, 0)
+    assert one.dtype == np.float32 and np.all(one == 1.0)
+    assert degenerate_reason(luminance(one)).startswith("constant")
+    black = scenes.generate("constant", 16, 8, 0, {"value": 0.0})
+    assert np.all(black == 0.0) and degenerate_reason(luminance(black)).startswith("all-black")
+    for kind in scenes.SCENE_KINDS:  # no scene of the procedural set is
+        assert degenerate_reason(luminance(scenes.generate(kind, 32, 16, 1))) is None, kind

@@ -54,6 +54,10 @@ def canonical(obj):
     return obj
 
 
+#: the studies a scene can take part in (config key scenes.<name>.studies); default all of them
+STUDIES = ("statistics", "learning", "regression", "sh")
+
+
 def _check_config(cfg):
     """Checks JSON Schema cannot express; each error names the key."""
     errors = []
@@ -79,8 +83,10 @@ def _check_config(cfg):
         "regression": cfg["regression"],
         "sh_study.rotation_check": cfg["sh_study"]["rotation_check"],
     }
+    needs = {"learning.figure4": ("learning",), "regression": ("learning", "regression"),
+             "sh_study.rotation_check": ("sh",)}
     for keyname, sub in shown.items():
-        _resolve_scene(cfg, keyname, sub, errors)
+        _resolve_scene(cfg, keyname, sub, errors, needs[keyname])
     for keyname in ("learning.figure4", "regression"):
         _resolve_n(cfg, keyname, shown[keyname], errors)
     lo, hi = cfg["learning"]["noise_ratio_bounds"]
@@ -98,12 +104,27 @@ def _check_config(cfg):
         raise ValueError("invalid configuration:\n  " + "\n  ".join(errors))
 
 
-def _resolve_scene(cfg, keyname, sub, errors):
-    """``sub["scene"]``: null means arch if configured (the paper's Figures 4 and 5), else the first scene."""
+def _resolve_scene(cfg, keyname, sub, errors, studies):
+    """``sub["scene"]``: null means arch if configured (the paper's Figures 4 and 5), else the first scene.
+
+    The scene must take part in ``studies`` and, where it shows a learned or
+    reconstructed map, not be a degenerate kind (data_synth.scenes.DEGENERATE_KINDS).
+    """
+    from data_synth.scenes import DEGENERATE_KINDS
+
     if sub.get("scene") is None:
         sub["scene"] = "arch" if "arch" in cfg["scenes"] else next(iter(cfg["scenes"]))
-    if sub["scene"] not in cfg["scenes"]:
+    spec = cfg["scenes"].get(sub["scene"])
+    if spec is None:
         errors.append(f"{keyname}.scene: {sub['scene']!r} is not a configured scene")
+        return
+    missing = [s for s in studies if s not in spec.get("studies", STUDIES)]
+    if missing:
+        errors.append(f"{keyname}.scene: scene {sub['scene']!r} does not take part in the {missing} "
+                      f"study (its scenes.{sub['scene']}.studies)")
+    if "learning" in studies and spec.get("kind") in DEGENERATE_KINDS:
+        errors.append(f"{keyname}.scene: scene {sub['scene']!r} is of the degenerate kind {spec['kind']!r} "
+                      "(a constant map, skipped by the learning); choose another scene")
 
 
 def _resolve_n(cfg, keyname, sub, errors):
@@ -125,6 +146,18 @@ for _key in list(config):
     config[_key] = canonical(config[_key])
 
 SCENES = list(config["scenes"])
+
+
+def scenes_in(*studies):
+    """The scenes (in config order) that take part in any of ``studies`` (their scenes.<name>.studies)."""
+    return [s for s in SCENES if set(studies) & set(config["scenes"][s].get("studies", STUDIES))]
+
+
+STATISTICS_SCENES = scenes_in("statistics")
+LEARNING_SCENES = scenes_in("learning")
+REGRESSION_SCENES = scenes_in("regression")
+SH_SCENES = scenes_in("sh")
+SAMPLED_SCENES = scenes_in("learning", "regression")  # the scenes whose sample sets some study reads
 logger.info(f"config: {', '.join(config_files())}; {len(SCENES)} scene(s): {', '.join(SCENES)}")
 NS = list(config["sampling"]["n"])
 ROTATIONS = list(range(config["sampling"]["rotations"]))
@@ -164,9 +197,17 @@ def scene_statistics_file(scene):
     return f"results/scenes/statistics/{scene}.json"
 
 
+def scene_info_file(scene):
+    """Whether the map of ``scene`` is degenerate, and why (scene rule); the file names its scene."""
+    return f"results/scenes/{scene}.json"
+
+
 def scene_spec(wildcards):
-    """The job's scene's config entry with its texture seed resolved (canonical key order)."""
-    spec = dict(config["scenes"][wildcards.scene])
+    """The job's scene's config entry with its texture seed resolved (canonical key order).
+
+    Its ``studies`` are left out: which studies read a map does not change the map.
+    """
+    spec = {k: v for k, v in config["scenes"][wildcards.scene].items() if k != "studies"}
     if "kind" in spec:
         spec.setdefault("params", {})
         spec.setdefault("seed", scene_seed(wildcards.scene))
@@ -193,13 +234,13 @@ def scene_sample_files(wildcards):
 # ---- learning stage helpers (learning.smk, regression.smk)
 
 
-def samples_of_n(wildcards):
-    """Sample files of every scene and rotation at the job's N.
+def samples_of_n(scenes):
+    """The input function: sample files of every scene of ``scenes`` and every rotation at the job's N.
 
     The files name their datasets; this order (scene-major) only sets the
     order of the datasets, and so of the records, in the job's outputs.
     """
-    return [sample_file(s, wildcards.n, r) for s in SCENES for r in ROTATIONS]
+    return lambda wildcards: [sample_file(s, wildcards.n, r) for s in scenes for r in ROTATIONS]
 
 
 def largest_n_first(wildcards):
@@ -356,6 +397,7 @@ PEAKS = {
     "sh_setting": Peak(250, 15),
     "claims": Peak(1, 1),
     "provenance": Peak(37, 1),
+    "search_evaluations": Peak(120, 2),  # estimated: reads the learn JSONs and study.json, writes two small tables
     # stress, stress_report: measured on their own target (`make stress`, the schema's default sweep,
     # 1 BLAS thread, loaded machine), not in the paper run; the n = 8000 cases hold three 8000 x 8000
     # float64 matrices (Q', its Cholesky and L D L^T factors)
@@ -450,7 +492,7 @@ def _sizes(n):
         "eval_pixels": _pixels(config["learning"]["eval_resolution"]),
         "image_pixels": _pixels(config["regression"]["image_resolution"]),
         "map_pixels": _pixels(config["resolution"]),
-        "scenes": len(SCENES),
+        "scenes": len(LEARNING_SCENES),
         "rotations": len(ROTATIONS),
         "grid": config["learning"]["figure4"]["grid"],
     }

@@ -8,19 +8,22 @@ LEARN_KERNELS = LEARN["kernels"]
 PROFILE_KERNELS = [k for k in LEARN_KERNELS if k in ("kp0", "kp1")]
 PAPER_DIR = os.path.join(workflow.basedir, "reports", "paper_values")
 F4 = LEARN["figure4"]
+LEARNING_MAPS = {s: SCENE_MAPS[s] for s in LEARNING_SCENES}  # scene -> map file
+LEARNING_INFO = [scene_info_file(s) for s in LEARNING_SCENES]  # which of them are degenerate
 
 
 
 rule learn:
     input:
-        samples=samples_of_n,
-        scenes=list(SCENE_MAPS.values()),
+        samples=samples_of_n(LEARNING_SCENES),
+        scenes=list(LEARNING_MAPS.values()),
+        info=LEARNING_INFO,
     output:
         json="results/learning/{kernel}/N{n}.json",
         points="results/learning/{kernel}/N{n}_points.npz",
     params:
         learning=LEARN,
-        scene_maps=SCENE_MAPS,
+        scene_maps=LEARNING_MAPS,
         value=config["value"],
         metrics=config["metrics"],
     wildcard_constraints:
@@ -40,13 +43,14 @@ rule learn:
 
 rule support_profile:
     input:
-        samples=samples_of_n,
-        scenes=list(SCENE_MAPS.values()),
+        samples=samples_of_n(LEARNING_SCENES),
+        scenes=list(LEARNING_MAPS.values()),
+        info=LEARNING_INFO,
     output:
         "results/learning/profile/{kernel}/N{n}.npz",
     params:
         learning=LEARN,
-        scene_maps=SCENE_MAPS,
+        scene_maps=LEARNING_MAPS,
         value=config["value"],
         metrics=config["metrics"],
     wildcard_constraints:
@@ -155,6 +159,7 @@ rule figure4_grid:
         learned=f"results/learning/{{kernel}}/N{F4['n']}.json",
         samples=sample_file(F4["scene"], F4["n"], 0),
         scene=scene_map(F4["scene"]),
+        info=scene_info_file(F4["scene"]),
     output:
         "results/learning/figure4/{kernel}.npz",
     params:

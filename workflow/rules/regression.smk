@@ -3,17 +3,19 @@
 # serves every scene and rotation.
 
 REG = config["regression"]
+REGRESSION_MAPS = {s: SCENE_MAPS[s] for s in REGRESSION_SCENES}  # scene -> map file
 
 
 rule reconstruct:
     input:
         recommended="results/learning/recommended.json",
-        samples=samples_of_n,
-        scenes=list(SCENE_MAPS.values()),
+        samples=samples_of_n(REGRESSION_SCENES),
+        scenes=list(REGRESSION_MAPS.values()),
+        info=[scene_info_file(s) for s in REGRESSION_SCENES],
     output:
         "results/regression/{kernel}/N{n}.json",
     params:
-        scene_maps=SCENE_MAPS,
+        scene_maps=REGRESSION_MAPS,
         cache_bytes=RECONSTRUCT_CACHE_BYTES,
         image_resolution=REG["image_resolution"],
         mean=LEARN["mean"],
@@ -39,6 +41,7 @@ rule figure5:
         recommended="results/learning/recommended.json",
         scene=scene_map(REG["scene"]),
         samples=sample_file(REG["scene"], REG["n"], 0),
+        info=scene_info_file(REG["scene"]),
     output:
         png=report("reports/figure5.png", caption="../report/figure5.rst", category="Regression", labels={"figure": "Figure 5"}),
         pdf="reports/figure5.pdf",

@@ -46,4 +46,25 @@ rule provenance:
         "../scripts/provenance.py"
 
 
-ALL_TARGETS += ["reports/claims.md", "reports/provenance.json"]
+rule search_evaluations:
+    input:
+        learning=LEARN_RESULTS,
+        sh="results/sh/study.json",
+    output:
+        csv="reports/search_evaluations.csv",
+        md="reports/search_evaluations.md",
+    params:
+        sh_kernel=SH["kernel"],
+    log:
+        "logs/search_evaluations/search_evaluations.log",
+    benchmark:
+        "results/benchmarks/search_evaluations/search_evaluations.tsv"
+    threads: 1
+    resources:
+        mem_mb=peak_mem_mb("search_evaluations"),
+        runtime=peak_runtime("search_evaluations"),
+    script:
+        "../scripts/search_evaluations.py"
+
+
+ALL_TARGETS += ["reports/claims.md", "reports/provenance.json", "reports/search_evaluations.md"]

@@ -5,7 +5,8 @@
 
 rule sample:
     input:
-        scene_map("{scene}"),
+        exr=scene_map("{scene}"),
+        info=scene_info_file("{scene}"),
     output:
         [sample_file("{scene}", n, r) for n in NS for r in ROTATIONS],
     params:
@@ -24,4 +25,4 @@ rule sample:
         "../scripts/sample.py"
 
 
-ALL_TARGETS += [sample_file(s, n, r) for s in SCENES for n in NS for r in ROTATIONS]
+ALL_TARGETS += [sample_file(s, n, r) for s in SAMPLED_SCENES for n in NS for r in ROTATIONS]

@@ -8,6 +8,7 @@ rule scene:
         scene_input,
     output:
         exr=scene_map("{scene}"),
+        info=scene_info_file("{scene}"),
         preview=report(
             "reports/scenes/{scene}.png",
             caption="../report/scene_preview.rst",
@@ -74,7 +75,7 @@ rule scene_statistics:
 
 rule scene_statistics_report:
     input:
-        scenes=[scene_statistics_file(s) for s in SCENES],
+        scenes=[scene_statistics_file(s) for s in STATISTICS_SCENES],
         probes=os.path.join(workflow.basedir, "reports", "reference_values", "real_probes.csv"),
     output:
         csv=report("reports/scene_statistics.csv", caption="../report/scene_statistics.rst", category="Scenes"),

@@ -20,6 +20,9 @@ SETTING_SEARCH = {**{k: SH[k] for k in _SETTING_KEYS + ("targets", "n_min", "n_m
 SETTING_SWEEP = {**{k: SH[k] for k in _SETTING_KEYS},
                  "setting_sweep": {k: v for k, v in SWEEP.items() if k != "n_tolerance"}}
 SETTING_LEARNED = "results/sh/setting/learned.csv"
+# the scenes of both studies: the setting is learned, then used in the SH study
+SETTING_SCENES = [s for s in SH_SCENES if s in LEARNING_SCENES]
+SETTING_MAPS = {s: SCENE_MAPS[s] for s in SETTING_SCENES}
 
 
 rule sh_setting_learned:
@@ -29,7 +32,9 @@ rule sh_setting_learned:
         SETTING_LEARNED,
     params:
         kernel=SH["kernel"],
-        scenes=SCENES,
+        scenes=SETTING_SCENES,
+        hyper=SH["hyper"],
+        noise_ratio=SH["noise_ratio"],
     log:
         "logs/sh_setting_learned/sh_setting_learned.log",
     benchmark:
@@ -44,16 +49,16 @@ rule sh_setting_learned:
 
 rule sh_setting_search:
     input:
-        scenes=list(SCENE_MAPS.values()),
-        references=list(SH_REFERENCES.values()),
+        scenes=list(SETTING_MAPS.values()),
+        references=[SH_REFERENCES[s] for s in SETTING_SCENES],
         learned=SETTING_LEARNED,
     output:
         "results/sh/setting/search.npz",
     params:
         sh=SETTING_SEARCH,
-        scenes=SCENES,
-        scene_maps=SCENE_MAPS,
-        references=SH_REFERENCES,
+        scenes=SETTING_SCENES,
+        scene_maps=SETTING_MAPS,
+        references={s: SH_REFERENCES[s] for s in SETTING_SCENES},
         seed=config["seed"],
         value=config["value"],
         config={**_SH_BASE, "sh_study": SETTING_SEARCH},
@@ -71,16 +76,16 @@ rule sh_setting_search:
 
 rule sh_setting_sweep:
     input:
-        scenes=list(SCENE_MAPS.values()),
-        references=list(SH_REFERENCES.values()),
+        scenes=list(SETTING_MAPS.values()),
+        references=[SH_REFERENCES[s] for s in SETTING_SCENES],
         learned=SETTING_LEARNED,
     output:
         "results/sh/setting/sweep.npz",
     params:
         sh=SETTING_SWEEP,
-        scenes=SCENES,
-        scene_maps=SCENE_MAPS,
-        references=SH_REFERENCES,
+        scenes=SETTING_SCENES,
+        scene_maps=SETTING_MAPS,
+        references={s: SH_REFERENCES[s] for s in SETTING_SCENES},
         seed=config["seed"],
         value=config["value"],
         config={**_SH_BASE, "sh_study": SETTING_SWEEP},
@@ -118,4 +123,4 @@ rule sh_setting:
         "../scripts/sh_setting.py"
 
 
-ALL_TARGETS += ["reports/sh_setting.md", "reports/sh_setting.png"]
+ALL_TARGETS += ["reports/sh_setting.md", "reports/sh_setting.png"] if SETTING_SCENES else []

@@ -10,11 +10,13 @@ SH_PAPER = os.path.join(workflow.basedir, "reports", "paper_values", "figure6.cs
 # The SH study works on linear luminance whatever `value` says: its reference is the SH expansion
 # of the radiance (schema, key value).
 SH_VALUE = "luminance"
-_SH_BASE = {**{k: config[k] for k in ("seed", "scenes", "resolution")}, "value": SH_VALUE}
+_SH_BASE = {**{k: config[k] for k in ("seed", "resolution")}, "value": SH_VALUE,
+            "scenes": {s: config["scenes"][s] for s in SH_SCENES}}
 SH_REF_CONFIG = {**_SH_BASE, "sh_study": {k: SH[k] for k in ("lmax", "reference_samples")}}
 SH_SEARCH = {k: v for k, v in SH.items() if k not in ("rotation_check", "setting_sweep")}
 SH_SEARCH_CONFIG = {**_SH_BASE, "sh_study": SH_SEARCH}
-SH_REFERENCES = {s: f"results/sh/reference/{s}.npz" for s in SCENES}  # scene -> reference file
+SH_REFERENCES = {s: f"results/sh/reference/{s}.npz" for s in SH_SCENES}  # scene -> reference file
+SH_MAPS = {s: SCENE_MAPS[s] for s in SH_SCENES}  # scene -> map file
 ROTATION_CHECK = SH["rotation_check"]
 
 
@@ -23,12 +25,12 @@ ROTATION_CHECK = SH["rotation_check"]
 # still gets its own cached file. The search job needs every scene anyway.
 rule sh_reference:
     input:
-        list(SCENE_MAPS.values()),
+        list(SH_MAPS.values()),
     output:
         list(SH_REFERENCES.values()),
     params:
-        scenes=SCENES,
-        scene_maps=SCENE_MAPS,
+        scenes=SH_SCENES,
+        scene_maps=SH_MAPS,
         references=SH_REFERENCES,
         lmax=SH["lmax"],
         samples=SH["reference_samples"],
@@ -49,15 +51,15 @@ rule sh_reference:
 
 rule sh_errors:
     input:
-        scenes=list(SCENE_MAPS.values()),
+        scenes=list(SH_MAPS.values()),
         references=list(SH_REFERENCES.values()),
     output:
         npz="results/sh/study.npz",
         json="results/sh/study.json",
     params:
         sh=SH_SEARCH,
-        scenes=SCENES,
-        scene_maps=SCENE_MAPS,
+        scenes=SH_SCENES,
+        scene_maps=SH_MAPS,
         references=SH_REFERENCES,
         seed=config["seed"],
         value=SH_VALUE,

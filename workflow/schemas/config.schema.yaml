@@ -42,8 +42,10 @@ properties:
       properties:
         kind:
           type: string
-          enum: [arch, sun_sky, overcast, studio, window_room, warehouse_lamps, night_city, forest_canopy]
-          description: Procedural scene kind.
+          enum: [arch, sun_sky, overcast, studio, window_room, warehouse_lamps, night_city, forest_canopy, constant]
+          description: >
+            Procedural scene kind. `constant` is a uniform map of luminance `params.value` (default 1;
+            0 is all black), a degenerate scene for tests: it cannot be learned from (see `studies`).
         params:
           type: object
           description: Overrides of the kind's default parameters (data_synth.scenes.default_params).
@@ -54,6 +56,21 @@ properties:
         path:
           type: string
           description: Path to a user's equirectangular .exr (RGB, RGBA or Y; half or float).
+        studies:
+          type: array
+          items: {type: string, enum: [statistics, learning, regression, sh]}
+          uniqueItems: true
+          default: [statistics, learning, regression, sh]
+          description: >
+            The studies the scene takes part in (default all): `statistics` (scene statistics),
+            `learning` (Table 2, eq 36, Table 3, Figure 4 and the SH study's MLE setting), `regression`
+            (reconstruction RMSE, Figure 5), `sh` (Figure 6 and the SH tables). The workflow has no job
+            of the other studies for it: its samples are drawn only for learning or regression, and the
+            jobs of a study read only its scenes. Whatever it lists, a scene whose map is degenerate
+            (constant luminance to a relative 1e-6, all black included; gpcore.values.degenerate_reason,
+            decided by the scene job in results/scenes/<scene>.json) is skipped by the learning and the
+            regression, and their tables say so; the SH study still takes it (band limit 0: nothing to
+            search above c_00).
         resample:
           type: object
           additionalProperties: false
@@ -280,6 +297,19 @@ properties:
       n_min: {type: integer, minimum: 1, default: 100, description: "Smallest sample count searched."}
       n_max: {type: integer, minimum: 2, default: 8000, description: "Largest sample count searched."}
       n_tolerance: {type: number, exclusiveMinimum: 0, default: 0.02, description: "Relative tolerance on n of the adaptive search."}
+      band_limit_tolerance:
+        type: number
+        minimum: 0
+        exclusiveMaximum: 1
+        default: 1.0e-8
+        description: >
+          Per scene, the band limit B is the smallest degree above which the reference coefficients hold at
+          most this fraction of their energy (gpcore.band_limit.coefficient_band_limit); the SH study
+          searches no n at L > B for that scene (status above_band_limit, `above band limit` in the
+          tables), and reports B. A constant map has B = 0. The reference's own integration error sets the
+          floor: the QMC reference of a constant map at the toy scale's 20000 samples puts a relative 1e-10
+          of its energy above degree 0, so a tolerance of 1e-12 would find no band limit at all; a real
+          scene keeps some 1e-4 of its energy above degree 40.
       lsq_regularization: {type: number, minimum: 0, default: 1.0e-4, description: "Ridge weight of the least-squares SH fit."}
       table_degrees:
         type: array

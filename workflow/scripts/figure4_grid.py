@@ -5,13 +5,14 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 
 from data_synth.exr import read_values
-from gpstudy.datasets import load_sample_sets
+from gpstudy.datasets import load_sample_sets, require_learnable
 from gpstudy.evaluator import SharedEvaluator
 from gpstudy.io import atomic_savez, script_logging
 from gpstudy.grids import grid_around, grid_evaluate
 
 log = script_logging(snakemake)
 p, kernel = snakemake.params, snakemake.wildcards.kernel
+require_learnable(snakemake.input.info, "learning.figure4.scene")
 meta_recs = json.loads(open(snakemake.input.learned).read())
 recs = [r for r in meta_recs["records"] if r["scene"] == p.scene and r["r"] == 0]
 bounds = meta_recs["meta"]["bounds"]

@@ -10,7 +10,8 @@ from gpcore.metrics import clamped_rmse, log_rmse, rmse
 from gpcore.regression import GaussianProcess
 from gpreport.learning_plots import figure5_figure
 from gpreport.learning_tables import ranking, reconstruction_summary
-from gpstudy.datasets import load_sample_sets, read_sample_file
+from gpreport.skipped_scenes import read_skipped, skipped_note, with_skipped
+from gpstudy.datasets import load_sample_sets, read_sample_file, require_learnable
 from gpstudy.io import atomic_write_text, save_figure, script_logging
 
 #: the reconstruction RMSEs tabled, with their headings
@@ -18,9 +19,11 @@ METRICS = {"rmse": "RMSE (the paper's)", "rmse_clamped": "clamped RMSE", "rmse_l
 
 log = script_logging(snakemake)
 i, p = snakemake.input, snakemake.params
+require_learnable(i.info, "regression.scene")
 rows = pd.DataFrame([r for f in i.results for r in json.loads(open(f).read())["rows"]])
 summary = reconstruction_summary(rows)
-atomic_write_text(snakemake.output.csv, summary.to_csv(index=False))
+skipped = read_skipped(i.results)
+atomic_write_text(snakemake.output.csv, with_skipped(summary, skipped).to_csv(index=False))
 
 h, w = p.image_resolution["height"], p.image_resolution["width"]
 data = load_sample_sets([i.samples], {p.scene: read_values(i.scene, p.value)}, p.image_resolution, **p.metrics)
@@ -51,7 +54,7 @@ atomic_write_text(snakemake.output.md, "# Reconstruction RMSE, Table 3 hyperpara
                   f"Clamped RMSE: both images clamped at the scene's {p.metrics['clamp_quantile']:g} luminance "
                   f"quantile (c = {clamp:.4g} for {p.scene}); log RMSE: of log(max(f, 0) + e) with "
                   f"e = {p.metrics['log_floor']:g} x the scene's median (e = {floor:.4g} for {p.scene}).\n\n"
-                  + "\n\n".join(sections) + "\n")
+                  + "\n\n".join(sections) + "\n" + skipped_note(skipped))
 log.info("figure 5 (%s, N=%d, rotation 0): RMSE (paper) %s; clamped RMSE (c = %.4g) %s; mean over rotations "
          "ranks %s", p.scene, p.n, {k: round(im["rmse"], 5) for k, im in images.items()}, clamp,
          {k: round(im["rmse_clamped"], 5) for k, im in images.items()}, ranking(summary, p.n, p.scene))

@@ -30,7 +30,7 @@ refs = np.stack([reference_coefficients(s) for s in p.scenes], axis=1)  # column
 study = sh_study.SHStudy(kernels.make(c["kernel"], **c["hyper"]), c["noise_ratio"], c["lmax"],
                          sh_study.rotation_angles(p.seed, c["rotations"]), lookups, refs, c["lsq_regularization"])
 res = sh_study.run_study(study, c["n_min"], c["n_max"], c["n_tolerance"], c["targets"],
-                         degrees=c["table_degrees"], log=log.info)
+                         degrees=c["table_degrees"], log=log.info, band_limit_tolerance=c["band_limit_tolerance"])
 info = sh_tables.study_summary(res, p.scenes)
 info["provenance"] = provenance(p.config)
 atomic_savez(snakemake.output.npz, scenes=np.array(p.scenes), methods=np.array(sh_study.METHODS),
@@ -38,3 +38,4 @@ atomic_savez(snakemake.output.npz, scenes=np.array(p.scenes), methods=np.array(s
 atomic_write_json(snakemake.output.json, info)
 log.info("%d (GP, IPI) and %d (LSQ) of %d lattice points evaluated; statuses %s", info["evaluations_gp_ipi"],
          info["evaluations_lsq"], info["lattice_points"], info["status_counts"])
+log.info("%s", sh_tables.band_limit_note(res, p.scenes).strip() or f"no scene band-limited below L = {c['lmax']}")

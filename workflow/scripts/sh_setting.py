@@ -11,9 +11,7 @@ sweep = dict(np.load(inp.sweep))
 scenes, param, paper = list(sweep["scenes"]), str(sweep["param"]), tuple(sweep["paper"])
 learned = pd.read_csv(inp.learned).set_index("scene").loc[scenes].reset_index()
 degrees = [int(L) for L in sweep["L"]]
-study = dict(np.load(inp.study))
-if list(study["scenes"]) != scenes:
-    raise ValueError(f"{inp.study}: scenes {list(study['scenes'])} differ from the sweep's {scenes}")
+study = tables.scene_columns(dict(np.load(inp.study)), scenes, inp.study)
 mle_res = dict(np.load(inp.search))
 if list(mle_res["scenes"]) != scenes:
     raise ValueError(f"{inp.search}: scenes {list(mle_res['scenes'])} differ from the sweep's {scenes}")

@@ -3,7 +3,7 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 
 from data_synth.exr import read_values
-from gpstudy.datasets import load_sample_sets
+from gpstudy.datasets import degenerate_scenes, load_sample_sets, read_scene_info
 from gpstudy.evaluator import SharedEvaluator
 from gpstudy.io import atomic_savez, script_logging
 from gpstudy.grids import support_profile
@@ -13,12 +13,14 @@ p, kernel = snakemake.params, snakemake.wildcards.kernel
 lo, hi = p.learning["noise_ratio_bounds"]
 ratios = np.exp(np.linspace(np.log(lo), np.log(hi), p.learning["table3"]["noise_ratios"]))
 with threadpool_limits(snakemake.threads):
-    maps = {s: read_values(f, p.value) for s, f in p.scene_maps.items()}
-    data = load_sample_sets(snakemake.input.samples, maps, p.learning["eval_resolution"], **p.metrics)
+    skipped = degenerate_scenes(read_scene_info(snakemake.input.info))  # scene -> why it is left out
+    maps = {s: read_values(f, p.value) for s, f in p.scene_maps.items() if s not in skipped}
+    data = load_sample_sets(snakemake.input.samples, maps, p.learning["eval_resolution"], **p.metrics, skip_scenes=skipped)
     ev = SharedEvaluator(kernel, data, mean=p.learning["mean"])
     prof = support_profile(ev, p.learning["table3"]["supports"], ratios, p.learning["criteria"])
 scenes, rs = zip(*data.labels)
-atomic_savez(snakemake.output[0], **prof, scenes=np.array(scenes), rs=np.array(rs), n=data.n, kernel=kernel)
+atomic_savez(snakemake.output[0], **prof, scenes=np.array(scenes), rs=np.array(rs), n=data.n, kernel=kernel,
+             skipped_scenes=np.array(sorted(skipped), dtype=str))
 log.info("%s N=%d: %d supports x %d noise ratios for %d datasets", kernel, data.n, len(prof["v"]), len(ratios), len(rs))
 log.info("%d tridiagonal forms, %d noise ratios factored from them (%d fell back to Cholesky), %d Choleskys; "
          "seconds by step: %s", ev.tridiagonal_forms, ev.shift_factors, ev.tridiagonal_fallbacks, ev.factorizations,
