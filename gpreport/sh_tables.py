@@ -186,12 +186,20 @@ def samples_needed_table(res, scenes, degrees) -> pd.DataFrame:
 
 
 def reference_error_row(scene, reference, exact, n, targets) -> dict:
-    """The reference's own error: ``Er`` of the QMC reference against the exact quadrature, every L."""
+    """The reference's own error: ``Er`` of the QMC reference against the exact quadrature, every L.
+
+    A map with no energy (all black) has no ``Er`` (eq 39 would divide by 0): NaN, said in ``note``.
+    """
+    if not np.any(exact):
+        return {"scene": scene, "reference_samples": int(n), "L_max": int(np.sqrt(len(exact))) - 1,
+                "er_ref_max_over_L": np.nan, "er_ref_at_L_max": np.nan, "smallest_target": float(min(targets)),
+                "ratio_to_smallest_target": np.nan, "note": "no reference energy: Er undefined"}
     er = error_ratio_curves(reference, exact)[1:]
     return {
         "scene": scene, "reference_samples": int(n), "L_max": len(er),
         "er_ref_max_over_L": float(er.max()), "er_ref_at_L_max": float(er[-1]),
         "smallest_target": float(min(targets)), "ratio_to_smallest_target": float(er.max() / min(targets)),
+        "note": "",
     }
 
 

@@ -26,7 +26,8 @@ log.info("%d scenes: %d QMC samples to L=%d in %.1f s", len(maps), p.samples, p.
 for scene, values, ref in zip(p.scenes, maps, refs.T):  # maps and refs follow p.scenes
     t1 = time.perf_counter()
     exact = sh.equirect_quadrature_coefficients(values, p.lmax, nodes=p.nodes)
-    er = metrics.error_ratio_curves(ref, exact)
+    # an all-black map has no energy: Er (eq 39) is undefined there, not divided by its zero norm
+    er = metrics.error_ratio_curves(ref, exact) if np.any(exact) else np.full(p.lmax + 1, np.nan)
     atomic_savez(p.references[scene], scene=scene, coefficients=ref, exact=exact, er_reference=er, n=p.samples,
                  seconds_reference=seconds / len(maps), seconds_exact=time.perf_counter() - t1,
                  provenance=json.dumps(provenance(p.config)))
