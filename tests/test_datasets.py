@@ -137,3 +137,31 @@ def test_a_scene_without_a_positive_median_has_no_log_rmse(files):
                  data.clamp, np.full(len(data.labels), -1.0))
     with pytest.raises(ValueError, match="scene 'lobe': clamp_quantile must satisfy"):
         load_sample_sets(list(by_label.values()), maps, RES, clamp_quantile=0.4)
+
+
+def test_the_files_of_degenerate_scenes_are_skipped_and_named(files, tmp_path):
+    """A degenerate scene's files are left out by their stored scene (its map need not be given); skipping
+    every scene is an error; the scene info files say which scenes are degenerate."""
+    import json
+
+    from gpstudy.datasets import degenerate_scenes, read_scene_info, require_learnable
+
+    maps, by_label = files
+    flat = {**maps, "flat": np.ones((16, 32))}
+    paths = list(by_label.values()) + [_write(tmp_path / "f.npz", ("flat", 0), flat)]
+    info = []
+    for scene, reason in (("lobe", None), ("flat", "constant map (luminance 1)")):
+        info.append(tmp_path / f"{scene}.json")
+        info[-1].write_text(json.dumps({"scene": scene, "degenerate": reason is not None, "reason": reason}))
+    skipped = degenerate_scenes(read_scene_info(info))
+    assert skipped == {"flat": "constant map (luminance 1)"}
+    data = load_sample_sets(paths, maps, RES, skip_scenes=skipped)
+    assert sorted({s for s, _ in data.labels}) == ["lobe", "tilt"] and data.targets.shape[1] == 4
+    with pytest.raises(ValueError, match="no dataset left"):
+        load_sample_sets(paths[-1:], None, skip_scenes=skipped)
+    with pytest.raises(ValueError, match=r"learning.figure4.scene: scene 'flat' is degenerate \(constant map"):
+        require_learnable(info[1], "learning.figure4.scene")
+    require_learnable(info[0], "learning.figure4.scene")  # not degenerate: nothing to say
+    (tmp_path / "bad.json").write_text(json.dumps({"scene": "x"}))
+    with pytest.raises(ValueError, match="bad.json: lacks field"):
+        read_scene_info([tmp_path / "bad.json"])
