@@ -60,9 +60,10 @@ properties:
           type: array
           items: {type: string, enum: [statistics, learning, regression, sh]}
           uniqueItems: true
-          default: [statistics, learning, regression, sh]
           description: >
-            The studies the scene takes part in (default all): `statistics` (scene statistics),
+            The studies the scene takes part in; absent, all four (no default is filled in, so a scene
+            entry without the key stays as written, in derived configs and in the jobs' provenance):
+            `statistics` (scene statistics),
             `learning` (Table 2, eq 36, Table 3, Figure 4 and the SH study's MLE setting), `regression`
             (reconstruction RMSE, Figure 5), `sh` (Figure 6 and the SH tables). The workflow has no job
             of the other studies for it: its samples are drawn only for learning or regression, and the
