@@ -32,7 +32,10 @@ def with_skipped(table: pd.DataFrame, skipped: dict) -> pd.DataFrame:
     skipped scene (its other columns empty)."""
     out = table.assign(status=INCLUDED, reason="")
     extra = pd.DataFrame([{"scene": s, "status": SKIPPED, "reason": r} for s, r in skipped.items()])
-    return pd.concat([out, extra], ignore_index=True) if len(extra) else out
+    if not len(extra):
+        return out
+    ints = [c for c in table.columns if pd.api.types.is_integer_dtype(table[c])]  # stay integers beside the gaps
+    return pd.concat([out.astype({c: "Int64" for c in ints}), extra], ignore_index=True)
 
 
 def skipped_note(skipped: dict) -> str:

@@ -32,7 +32,8 @@ def test_skipped_scenes_are_read_from_the_meta_and_shown(tmp_path):
     (tmp_path / "old.json").write_text(json.dumps({"meta": {}}))  # a file from before: none skipped
     skipped = read_skipped(paths + [tmp_path / "old.json"])
     assert skipped == {"black": "all-black map", "flat": "constant map"}
-    t = with_skipped(pd.DataFrame({"scene": ["arch"], "rmse": [0.1]}), skipped)
+    t = with_skipped(pd.DataFrame({"scene": ["arch"], "n": [100], "rmse": [0.1]}), skipped)
+    assert t.to_csv(index=False).splitlines()[1] == "arch,100,0.1,included,"  # N stays an integer
     assert t["status"].tolist() == [INCLUDED, SKIPPED, SKIPPED] and t["scene"].tolist() == ["arch", "black", "flat"]
     assert pd.isna(t.loc[1, "rmse"]) and t.loc[2, "reason"] == "constant map"
     assert "**black** (all-black map)" in skipped_note(skipped) and skipped_note({}) == ""
