@@ -397,7 +397,8 @@ PEAKS = {
     "sh_setting": Peak(250, 15),
     "claims": Peak(1, 1),
     "provenance": Peak(37, 1),
-    "search_evaluations": Peak(120, 2),  # estimated: reads the learn JSONs and study.json, writes two small tables
+    # search_evaluations: 75 MB and 1.6 s measured at toy scale; at paper scale it reads 16 learn JSONs (estimate)
+    "search_evaluations": Peak(120, 5),
     # stress, stress_report: measured on their own target (`make stress`, the schema's default sweep,
     # 1 BLAS thread, loaded machine), not in the paper run; the n = 8000 cases hold three 8000 x 8000
     # float64 matrices (Q', its Cholesky and L D L^T factors)
