@@ -78,7 +78,8 @@ from .render import (
     tile_pattern,
 )
 
-__all__ = ["SCENE_KINDS", "DEGENERATE_KINDS", "default_params", "generate", "light_layers", "source_share_limit", "spectral_rgb"]
+__all__ = ["SCENE_KINDS", "DEGENERATE_KINDS", "default_params", "generate", "light_layers", "source_share_limit",
+           "spectral_rgb"]
 
 
 def _shares(p, *names) -> dict:

@@ -12,7 +12,8 @@ fig = sh_tables.figure6_plot(table, paper)
 for key in ("png", "pdf"):
     save_figure(fig, snakemake.output[key])
 atomic_write_text(snakemake.output.csv, table.to_csv(index=False))
-atomic_write_text(snakemake.output.md, sh_tables.figure6_markdown(table, paper) + sh_tables.band_limit_note(res, list(res["scenes"])))
+atomic_write_text(snakemake.output.md,
+                  sh_tables.figure6_markdown(table, paper) + sh_tables.band_limit_note(res, list(res["scenes"])))
 median = table[table["scene"] == sh_tables.MEDIAN]
 log.info("figure 6: %d rows; fixed members per target: %s", len(table),
          median.groupby("target")["members"].first().to_dict())

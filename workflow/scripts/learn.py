@@ -15,7 +15,8 @@ p, kernel = snakemake.params, snakemake.wildcards.kernel
 with threadpool_limits(snakemake.threads):
     skipped = degenerate_scenes(read_scene_info(snakemake.input.info))  # scene -> why it is left out
     maps = {s: read_values(f, p.value) for s, f in p.scene_maps.items() if s not in skipped}
-    data = load_sample_sets(snakemake.input.samples, maps, p.learning["eval_resolution"], **p.metrics, skip_scenes=skipped)
+    data = load_sample_sets(snakemake.input.samples, maps, p.learning["eval_resolution"], **p.metrics,
+                            skip_scenes=skipped)
     log.info("%s N=%d: %d datasets, %d eval pixels", kernel, data.n, data.targets.shape[1], len(data.eval_dirs))
     ev = SharedEvaluator(kernel, data, mean=p.learning["mean"])
     res = learn(ev, p.learning["criteria"], noise_ratio_bounds=p.learning["noise_ratio_bounds"],

@@ -13,7 +13,8 @@ from gpstudy.io import atomic_savez, script_logging
 log = script_logging(snakemake)
 p, scene = snakemake.params, snakemake.wildcards.scene
 degenerate = read_scene_info([snakemake.input.info])[scene]["degenerate"]
-lookup = EquirectLookup(luminance(read_rgb(snakemake.input.exr)) if degenerate else read_values(snakemake.input.exr, p.value))
+values = luminance(read_rgb(snakemake.input.exr)) if degenerate else read_values(snakemake.input.exr, p.value)
+lookup = EquirectLookup(values)
 for f in p.files:
     dirs, rotation = rotated_fibonacci_set(f["n"], p.seed, f["r"])
     atomic_savez(f["path"], scene=scene, n=f["n"], r=f["r"], dirs=dirs, values=lookup(dirs), rotation=rotation,

@@ -15,7 +15,8 @@ ratios = np.exp(np.linspace(np.log(lo), np.log(hi), p.learning["table3"]["noise_
 with threadpool_limits(snakemake.threads):
     skipped = degenerate_scenes(read_scene_info(snakemake.input.info))  # scene -> why it is left out
     maps = {s: read_values(f, p.value) for s, f in p.scene_maps.items() if s not in skipped}
-    data = load_sample_sets(snakemake.input.samples, maps, p.learning["eval_resolution"], **p.metrics, skip_scenes=skipped)
+    data = load_sample_sets(snakemake.input.samples, maps, p.learning["eval_resolution"], **p.metrics,
+                            skip_scenes=skipped)
     ev = SharedEvaluator(kernel, data, mean=p.learning["mean"])
     prof = support_profile(ev, p.learning["table3"]["supports"], ratios, p.learning["criteria"])
 scenes, rs = zip(*data.labels)
