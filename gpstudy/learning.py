@@ -159,7 +159,7 @@ class LatticeObjectives:
 
 def learn(evaluator: SharedEvaluator, criteria=CRITERIA, *, bounds=None, noise_ratio_bounds=(1e-3, 3.0),
           grid=5, levels=3, ftol=1e-6, flat_rtol=1e-8, white_noise_nats=3.0, max_rounds=200, jump=True,
-          polish=("mle",), polish_atol=0.01, progress=None) -> LearningResult:
+          isolate="scene", polish=("mle",), polish_atol=0.01, cache=None, progress=None) -> LearningResult:
     """Learn ``(v, sn')`` per dataset by each criterion, sharing every factorisation.
 
     ``criteria``: ``"mle"`` maximises eq 25, ``"rmse"`` minimises the plain pixel
@@ -182,6 +182,15 @@ def learn(evaluator: SharedEvaluator, criteria=CRITERIA, *, bounds=None, noise_r
     white-noise model ``Q' = I`` by less than this is flagged ``white_noise``
     (default 3: the likelihood-ratio test of 2 extra parameters at 95 %,
     ``2 x 3 < chi2_2(0.95) = 5.99``, cannot tell it from white noise).
+    ``isolate``: ``"scene"`` (default) lets the searches of one scene's
+    datasets (every rotation and criterion) read only the points they asked
+    for (the ``circles`` of :class:`gpstudy.search.SearchOptions`), so that a
+    scene's records do not depend on which other scenes are learned beside
+    it; ``"dataset"`` isolates every dataset; ``None`` lets every search read
+    every point. ``cache``
+    (:class:`gpstudy.learning_cache.LearningCache`): reuse the records of every
+    dataset whose key is in it, search only the others (all their criteria)
+    and store their records; ``meta["cache"]`` counts both.
     """
     criteria = tuple(criteria)
     bad = [c for c in criteria if c not in CRITERIA]
@@ -202,37 +211,91 @@ def learn(evaluator: SharedEvaluator, criteria=CRITERIA, *, bounds=None, noise_r
         raise ValueError(f"levels must be one integer or one per criterion of {criteria}, got {levels!r}")
     top = max(int(lv[c]) for c in criteria)
     lattice = Lattice((np.log(lo), np.log(nlo)), (np.log(hi), np.log(nhi)), g, top)
-    min_step = {c: 2 ** (top - int(lv[c])) for c in criteria}
+    settings = {
+        "criteria": list(criteria), "param": param, "mean": evaluator.mean,
+        "bounds": {param: [float(lo), float(hi)], "noise_ratio": [float(nlo), float(nhi)]},
+        "grid": [int(x) for x in g], "levels": {c: int(lv[c]) for c in criteria}, "ftol": ftol,
+        "flat_rtol": flat_rtol, "white_noise_nats": white_noise_nats, "max_rounds": int(max_rounds),
+        "jump": bool(jump), "isolate": isolate, "polish": list(polish), "polish_atol": polish_atol,
+    }
+    options = dict(ftol=ftol, max_rounds=max_rounds, jump=jump, circles=_circles(evaluator.data, isolate),
+                   flat_rtol=flat_rtol,
+                   polish=polish, polish_atol=polish_atol, model_start=True,
+                   min_step={c: 2 ** (top - int(lv[c])) for c in criteria})
     D = evaluator.data.targets.shape[1]
+    keys = cache.keys(evaluator, settings) if cache is not None else [None] * D
+    reused = {}
+    for d in range(D):
+        recs = _cached_records(cache, keys[d], evaluator.data.labels[d], criteria)
+        if recs is not None:
+            reused[d] = recs
+    circle = options["circles"] or {d: d for d in range(D)}
+    redo = {circle[d] for d in range(D) if d not in reused}  # a circle is searched whole or not at all
+    todo = [d for d in range(D) if circle[d] in redo]
+    reused = {d: recs for d, recs in reused.items() if d not in todo}
     objectives = LatticeObjectives(evaluator, lattice)
+    found, outcome, wall = _search(evaluator, objectives, lattice, criteria, todo, options,
+                                   white_noise_nats, progress)
+    for d in todo:
+        if cache is not None:
+            cache.store(keys[d], evaluator.data.labels[d], [found[c, d] for c in criteria])
+    records = [reused[d][i] if d in reused else found[c, d] for i, c in enumerate(criteria) for d in range(D)]
+    meta = {
+        "kernel": name, "n": evaluator.data.n, **settings,
+        "final_step_ln": {c: (lattice.unit * options["min_step"][c]).tolist() for c in criteria},
+        "datasets": D, "cache": {"enabled": cache is not None, "reused": len(reused), "searched": len(todo)},
+        "unique_points": outcome.unique_points if outcome else 0, "factorizations": evaluator.factorizations,
+        "rmse_passes": evaluator.rmse_passes, "rounds": outcome.rounds if outcome else 0, "seconds": wall,
+        "seconds_by_step": dict(evaluator.seconds), "tridiagonal_forms": evaluator.tridiagonal_forms,
+        "shift_factors": evaluator.shift_factors, "tridiagonal_fallbacks": evaluator.tridiagonal_fallbacks,
+        "seconds_per_dataset": wall / len(todo) if todo else 0.0,
+    }
+    return LearningResult(records=records, meta=meta, points=objectives.points)
 
+
+def _circles(data, isolate):
+    """``{column: label}`` of :class:`gpstudy.search.SearchOptions` for ``isolate``, or ``None``."""
+    if isolate is None:
+        return None
+    if isolate not in ("scene", "dataset"):
+        raise ValueError(f"isolate must be 'scene', 'dataset' or None, got {isolate!r}")
+    return {d: (label[0] if isolate == "scene" else label) for d, label in enumerate(data.labels)}
+
+
+def _cached_records(cache, key, label, criteria):
+    """The cached records of one dataset, or ``None`` (no cache, no entry, or a malformed one: logged)."""
+    if cache is None:
+        return None
+    records = cache.load(key, label, criteria)
+    if records is None:
+        return None
+    try:
+        return check_records(records, source=str(cache.path(key)))
+    except ValueError as exc:
+        cache.log.warning("learning cache: ignoring entry: %s", exc)
+        return None
+
+
+def _search(evaluator, objectives, lattice, criteria, columns, options, white_noise_nats, progress):
+    """Search ``columns`` by every criterion: ``({(criterion, d): record}, outcome, seconds)``.
+
+    Nothing is evaluated when ``columns`` is empty (``outcome`` is then ``None``).
+    """
+    if not columns:
+        return {}, None, 0.0
     # the white-noise model Q' = I (the ls -> 0 limit of eq 25): an MLE optimum must beat it clearly
     eye = guarded_cholesky(np.eye(evaluator.data.n), context="white-noise reference Q' = I")
     ll_white = np.atleast_1d(profiled_log_likelihood_from_factor(eye, evaluator.data.targets, evaluator.mean))
     del eye
-    groups = [c for c in criteria for _ in range(D)]
-    columns = [d for _ in criteria for d in range(D)]
+    groups = [c for c in criteria for _ in columns]
     t0 = time.perf_counter()
-    outcome = lattice_search(objectives, lattice, groups, columns, ftol=ftol, max_rounds=max_rounds,
-                             jump=jump, flat_rtol=flat_rtol, polish=polish, polish_atol=polish_atol,
-                             min_step=min_step, model_start=True, progress=progress)
+    outcome = lattice_search(objectives, lattice, groups, list(columns) * len(criteria), progress=progress,
+                             **options)
     wall = time.perf_counter() - t0
-    records = [_record(evaluator, objectives, res, flat_rtol, ll_white[res.column], white_noise_nats)
-               for res in outcome.results]
-    meta = {
-        "kernel": name, "n": evaluator.data.n, "param": param, "mean": evaluator.mean,
-        "bounds": {param: [float(lo), float(hi)], "noise_ratio": [float(nlo), float(nhi)]},
-        "grid": list(g), "levels": {c: int(lv[c]) for c in criteria}, "ftol": ftol, "flat_rtol": flat_rtol,
-        "polish": list(polish), "polish_atol": polish_atol,
-        "final_step_ln": {c: (lattice.unit * min_step[c]).tolist() for c in criteria},
-        "criteria": list(criteria), "datasets": D,
-        "unique_points": outcome.unique_points, "factorizations": evaluator.factorizations,
-        "rmse_passes": evaluator.rmse_passes, "rounds": outcome.rounds, "seconds": wall,
-        "seconds_by_step": dict(evaluator.seconds), "tridiagonal_forms": evaluator.tridiagonal_forms,
-        "shift_factors": evaluator.shift_factors, "tridiagonal_fallbacks": evaluator.tridiagonal_fallbacks,
-        "seconds_per_dataset": wall / D,
-    }
-    return LearningResult(records=records, meta=meta, points=objectives.points)
+    found = {(res.group, res.column): _record(evaluator, objectives, res, options["flat_rtol"],
+                                              ll_white[res.column], white_noise_nats)
+             for res in outcome.results}
+    return found, outcome, wall
 
 
 def _record(ev, objectives, res, flat_rtol, ll_white, white_noise_nats) -> dict:

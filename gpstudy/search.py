@@ -165,6 +165,16 @@ class SearchOptions:
         The second (quadratic) polish candidate is evaluated only where the
         first (axis-polynomial) one came out more than this above its model's
         prediction (objective units).
+    circles : mapping, optional
+        ``{column: label}``: a search reads only the values at points asked
+        for by searches (of any group) whose column has its label -- the
+        coarse grid, polls, model starts and polish points of its circle --
+        never those other circles paid for. The jump and the local models of
+        the model start and the polish then see the same points whichever
+        other circles run beside it, so a circle's results depend on its own
+        columns alone (what a result cache per circle needs,
+        :mod:`gpstudy.learning_cache`); evaluations are still shared. Default:
+        one circle.
     """
 
     ftol: float | Mapping = 1e-10
@@ -175,6 +185,7 @@ class SearchOptions:
     model_start: bool = False
     polish: Collection = ()
     polish_atol: float = 0.0
+    circles: Mapping | None = None
 
     def __post_init__(self):
         steps = dict(self.min_step or {})
@@ -194,8 +205,11 @@ class SearchOptions:
                 f"ftol must be >= 0 (one value, or one per group of {sorted(set(groups))}), got {self.ftol!r}"
             )
         steps = dict(self.min_step or {})
+        circle = dict(self.circles) if self.circles is not None else {}
+        if self.circles is not None and set(columns) - set(circle):
+            raise ValueError(f"circles must label every column, got {self.circles!r} for columns {columns}")
         return [Search(g, c, ftol=float(tol[g]), min_step=int(steps.get(g, 1)), polish=g in self.polish,
-                       flat_rtol=self.flat_rtol) for g, c in zip(groups, columns)]
+                       flat_rtol=self.flat_rtol, circle=circle.get(c)) for g, c in zip(groups, columns)]
 
 
 @dataclass(eq=False)
@@ -206,8 +220,9 @@ class Search:
     ``phase`` is ``"compass"`` (polling ``centre +- step e_k``),
     ``"completion"`` (converged; polls the completion stencil once before
     the polish) or ``"done"``. ``final_step`` is the step of the last compass
-    poll that found no better point (the final lattice step once converged) and
-    ``last_stencil`` that poll's points. ``polished_point`` is the off-lattice
+    poll that found no better point (the final lattice step once converged),
+    ``last_stencil`` that poll's points and ``circle`` the label of the
+    searches whose points it sees (:class:`SearchOptions`). ``polished_point`` is the off-lattice
     point the polish moved to, if any; ``centre`` stays the last lattice
     centre. Compared by identity, so that a search can key a dict.
     """
@@ -223,6 +238,7 @@ class Search:
     final_step: int = 1
     phase: str = COMPASS
     last_stencil: list = field(default_factory=list)
+    circle: Hashable = None
     polished_point: tuple | None = None
     polls: int = 0
     evaluations: float = 0.0
@@ -358,11 +374,15 @@ class Memo(Mapping):
     function (see :func:`lattice_search`). :meth:`evaluate` passes it only
     the pairs not memoised yet, and splits each new point's evaluation and its
     share of the call's time equally between the searches that asked for it.
+    ``isolated``: :meth:`known` and :meth:`best_on_lattice` show a search only
+    the points its circle asked for (``Search.circle``; see :class:`SearchOptions`).
     """
 
-    def __init__(self, evaluate):
+    def __init__(self, evaluate, isolated=False):
         self._evaluate = evaluate
         self._values: dict = {}
+        self.isolated = bool(isolated)
+        self._seen: dict = {}
 
     def __getitem__(self, key):
         return self._values[key]
@@ -382,8 +402,14 @@ class Memo(Mapping):
         """``search``'s objective at ``point`` (``KeyError`` if not evaluated)."""
         return float(self._values[(point, search.group)][search.column])
 
+    def visible(self, search: Search, point) -> bool:
+        """Whether ``search`` may read ``point``: always, unless isolated and its circle never asked for it."""
+        return not self.isolated or point in self._seen.get(search.circle, ())
+
     def known(self, search: Search, point) -> float:
-        """``search``'s objective at ``point``, NaN if not evaluated."""
+        """``search``'s objective at ``point``, NaN if not evaluated (or not visible to it)."""
+        if not self.visible(search, point):
+            return np.nan
         try:
             return self.value(search, point)
         except KeyError:
@@ -397,6 +423,7 @@ class Memo(Mapping):
         """
         requests = {}
         for s, points in asks.items():
+            self._seen.setdefault(s.circle, set()).update(points)
             for p in points:
                 requests.setdefault(p, []).append(s)
         todo, askers = {}, {}
@@ -439,7 +466,7 @@ class Memo(Mapping):
         c, step, col = search.centre, search.step, search.column
         best, fbest = c, self.value(search, c)
         for (p, g), vals in self._values.items():
-            if g != search.group:
+            if g != search.group or not self.visible(search, p):
                 continue
             x = float(vals[col])
             if x < fbest - search.ftol * abs(fbest) and all((pi - ci) % step == 0 for pi, ci in zip(p, c)):
@@ -477,11 +504,11 @@ def lattice_search(evaluate, lattice: Lattice, groups, columns, *, progress=None
     **options
         The fields of :class:`SearchOptions` (``ftol``, ``max_rounds``,
         ``flat_rtol``, ``jump``, ``min_step``, ``model_start``, ``polish``,
-        ``polish_atol``).
+        ``polish_atol``, ``circles``).
     """
     opts = SearchOptions(**options)
     searches = opts.searches(groups, columns)
-    memo = Memo(evaluate)
+    memo = Memo(evaluate, isolated=opts.circles is not None)
     t_start = time.perf_counter()
     _start_on_coarse_grid(memo, lattice, searches, opts.model_start)
     rounds = 0

@@ -1,7 +1,9 @@
 # Stage: hyperparameter learning (Section 5.1): Table 2, eq 36, Table 3, Figure 4.
 # One `learn` job per (kernel, N) over ALL scenes and rotations: at a given N every dataset
 # shares K, so one factorisation per hyperparameter point serves them all (gpstudy.learning).
-# The price: that job reruns when any scene changes.
+# The price: that job reruns when any scene changes; with learning.cache it then searches only the
+# datasets whose samples (or settings) changed and reuses the others' records from
+# results/learning/cache/{kernel}/N{n}/ (not an output: Snakemake deletes outputs before a rerun).
 
 LEARN = config["learning"]
 LEARN_KERNELS = LEARN["kernels"]
@@ -23,6 +25,7 @@ rule learn:
         scene_maps=SCENE_MAPS,
         value=config["value"],
         metrics=config["metrics"],
+        cache_dir=lambda wc: f"results/learning/cache/{wc.kernel}/N{wc.n}",
     wildcard_constraints:
         kernel="|".join(LEARN_KERNELS),
     log:

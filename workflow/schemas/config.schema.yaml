@@ -183,6 +183,14 @@ properties:
         oneOf: [{type: string, enum: [gls, sample]}, {type: number}]
         default: gls
         description: "Constant prior mean f_c of the GP - gls (eq 11), sample (the sample mean) or a number."
+      cache:
+        type: boolean
+        default: true
+        description: >
+          Reuse learning records per dataset (gpstudy.learning_cache): a learn job keys each scene x rotation
+          by its samples, reference values, scene scales, kernel, N and every search setting, reuses the
+          records of keys in results/learning/cache/{kernel}/N{n}/ and searches only the others, so that
+          adding or changing one scene costs that scene's searches. false - search every dataset.
       search:
         type: object
         additionalProperties: false

@@ -1,6 +1,9 @@
 """Learn job: (ls or sg, noise ratio) of every scene x rotation at one (kernel, N), by each configured criterion.
 
-One factorisation per hyperparameter point serves all datasets (gpstudy.learning).
+One factorisation per hyperparameter point serves all datasets (gpstudy.learning). With
+learning.cache, the records of every dataset already learned with the same data and settings are
+reused from results/learning/cache/{kernel}/N{n}/ (gpstudy.learning_cache) and only the others are
+searched; the cache lies outside the rule's outputs, which Snakemake deletes before a rerun.
 """
 from threadpoolctl import threadpool_limits
 
@@ -9,6 +12,7 @@ from gpstudy.datasets import load_sample_sets
 from gpstudy.evaluator import SharedEvaluator
 from gpstudy.io import atomic_savez, atomic_write_json, provenance, script_logging
 from gpstudy.learning import RMSE_CRITERIA, learn
+from gpstudy.learning_cache import LearningCache
 
 log = script_logging(snakemake)
 p, kernel = snakemake.params, snakemake.wildcards.kernel
@@ -17,11 +21,17 @@ with threadpool_limits(snakemake.threads):
     data = load_sample_sets(snakemake.input.samples, maps, p.learning["eval_resolution"], **p.metrics)
     log.info("%s N=%d: %d datasets, %d eval pixels", kernel, data.n, data.targets.shape[1], len(data.eval_dirs))
     ev = SharedEvaluator(kernel, data, mean=p.learning["mean"])
+    cache = None
+    if p.learning["cache"]:
+        cache = LearningCache(p.cache_dir, context={"eval_resolution": p.learning["eval_resolution"],
+                                                    "metrics": dict(p.metrics)}, log=log)
     res = learn(ev, p.learning["criteria"], noise_ratio_bounds=p.learning["noise_ratio_bounds"],
                 grid=p.learning["search"]["grid"],
                 levels={"mle": p.learning["search"]["levels"],
                         **dict.fromkeys(RMSE_CRITERIA, p.learning["search"]["rmse_levels"])},
-                progress=lambda k, a, new: log.info("round %d: %d searches active, %d new points", k, a, new))
+                cache=cache, progress=lambda k, a, new: log.info("round %d: %d searches active, %d new points", k, a, new))
+log.info("learning cache %s: %d of %d datasets reused, %d searched",
+         "on" if cache else "off", res.meta["cache"]["reused"], res.meta["datasets"], res.meta["cache"]["searched"])
 meta = {**res.meta, "metrics": dict(p.metrics), "scene_scales": data.scales_by_scene(),
         "provenance": provenance(snakemake.config)}
 atomic_write_json(snakemake.output.json, {"meta": meta, "records": res.records})
