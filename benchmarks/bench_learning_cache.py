@@ -72,7 +72,7 @@ def datasets(maps, n, rotations, eval_width, clamp_quantile=0.999, log_floor=0.0
                     np.column_stack(ref), w, np.array(clamp), np.array(floor))
 
 
-def run(kernel, data, args, cache=None, isolated="scene"):
+def run(kernel, data, args, cache=None, isolated=None):
     ev = SharedEvaluator(kernel, data, mean="gls")
     t0 = time.perf_counter()
     res = learn(ev, ("mle", "rmse", "rmse_clamped"), grid=args.grid, isolate=isolated, cache=cache,
@@ -93,12 +93,14 @@ def optimum_gaps(new, ref):
 
 
 def differences(new, ref, scenes):
-    """Largest |d ll| (nats, MLE), largest relative |d RMSE| and optima that differ, over ``scenes``."""
+    """Largest |d ll| (nats, MLE), largest relative |d RMSE| and optima that differ (by more than
+    1e-9 relative), over ``scenes``."""
     a, b = by_key(new), by_key(ref)
     keys = [k for k in b if k[0] in scenes]
     ll = max(abs(a[k]["objective"] - b[k]["objective"]) for k in keys if k[2] == "mle")
     rm = max(abs(a[k]["objective"] / b[k]["objective"] - 1) for k in keys if k[2] != "mle")
-    moved = sum((a[k]["value"], a[k]["noise_ratio"]) != (b[k]["value"], b[k]["noise_ratio"]) for k in keys)
+    moved = sum(not np.allclose([a[k]["value"], a[k]["noise_ratio"]], [b[k]["value"], b[k]["noise_ratio"]],
+                                rtol=1e-9, atol=0) for k in keys)
     return ll, rm, moved, len(keys)
 
 

@@ -51,7 +51,9 @@ in :mod:`gpstudy.grids`.
 
 Workflow note: all scenes and rotations of a ``(kernel, N)`` are learned in one
 job, so that job reruns when *any* scene changes -- the price of sharing the
-factorisations.
+factorisations. With a :class:`gpstudy.learning_cache.LearningCache` the
+rerun reuses the records of every dataset whose data and settings are
+unchanged and searches only the others, on an evaluator of their columns.
 """
 
 from __future__ import annotations
@@ -159,7 +161,7 @@ class LatticeObjectives:
 
 def learn(evaluator: SharedEvaluator, criteria=CRITERIA, *, bounds=None, noise_ratio_bounds=(1e-3, 3.0),
           grid=5, levels=3, ftol=1e-6, flat_rtol=1e-8, white_noise_nats=3.0, max_rounds=200, jump=True,
-          isolate="scene", polish=("mle",), polish_atol=0.01, cache=None, progress=None) -> LearningResult:
+          isolate=None, polish=("mle",), polish_atol=0.01, cache=None, progress=None) -> LearningResult:
     """Learn ``(v, sn')`` per dataset by each criterion, sharing every factorisation.
 
     ``criteria``: ``"mle"`` maximises eq 25, ``"rmse"`` minimises the plain pixel
@@ -182,12 +184,14 @@ def learn(evaluator: SharedEvaluator, criteria=CRITERIA, *, bounds=None, noise_r
     white-noise model ``Q' = I`` by less than this is flagged ``white_noise``
     (default 3: the likelihood-ratio test of 2 extra parameters at 95 %,
     ``2 x 3 < chi2_2(0.95) = 5.99``, cannot tell it from white noise).
-    ``isolate``: ``"scene"`` (default) lets the searches of one scene's
-    datasets (every rotation and criterion) read only the points they asked
-    for (the ``circles`` of :class:`gpstudy.search.SearchOptions`), so that a
-    scene's records do not depend on which other scenes are learned beside
-    it; ``"dataset"`` isolates every dataset; ``None`` lets every search read
-    every point. ``cache``
+    ``isolate``: ``None`` (default) lets every search read every point (the
+    jump and the local models use what other searches paid for);
+    ``"scene"`` lets the searches of one scene's datasets (every rotation and
+    criterion) read only the points they asked for (the ``circles`` of
+    :class:`gpstudy.search.SearchOptions`), so that a scene's records do not
+    depend on which other scenes are learned beside it, and ``"dataset"``
+    isolates every dataset likewise (see :mod:`gpstudy.learning_cache` for why
+    the default shares). ``cache``
     (:class:`gpstudy.learning_cache.LearningCache`): reuse the records of every
     dataset whose key is in it, search only the others (all their criteria)
     and store their records; ``meta["cache"]`` counts both.
@@ -218,36 +222,40 @@ def learn(evaluator: SharedEvaluator, criteria=CRITERIA, *, bounds=None, noise_r
         "flat_rtol": flat_rtol, "white_noise_nats": white_noise_nats, "max_rounds": int(max_rounds),
         "jump": bool(jump), "isolate": isolate, "polish": list(polish), "polish_atol": polish_atol,
     }
-    options = dict(ftol=ftol, max_rounds=max_rounds, jump=jump, circles=_circles(evaluator.data, isolate),
-                   flat_rtol=flat_rtol,
-                   polish=polish, polish_atol=polish_atol, model_start=True,
-                   min_step={c: 2 ** (top - int(lv[c])) for c in criteria})
-    D = evaluator.data.targets.shape[1]
+    options = dict(ftol=ftol, max_rounds=max_rounds, jump=jump, flat_rtol=flat_rtol, polish=polish,
+                   polish_atol=polish_atol, model_start=True, min_step={c: 2 ** (top - int(lv[c])) for c in criteria})
+    data, D = evaluator.data, evaluator.data.targets.shape[1]
     keys = cache.keys(evaluator, settings) if cache is not None else [None] * D
     reused = {}
     for d in range(D):
-        recs = _cached_records(cache, keys[d], evaluator.data.labels[d], criteria)
+        recs = _cached_records(cache, keys[d], data.labels[d], criteria)
         if recs is not None:
             reused[d] = recs
-    circle = options["circles"] or {d: d for d in range(D)}
+    circle = _circles(data, isolate) or {d: d for d in range(D)}
     redo = {circle[d] for d in range(D) if d not in reused}  # a circle is searched whole or not at all
     todo = [d for d in range(D) if circle[d] in redo]
     reused = {d: recs for d, recs in reused.items() if d not in todo}
-    objectives = LatticeObjectives(evaluator, lattice)
-    found, outcome, wall = _search(evaluator, objectives, lattice, criteria, todo, options,
+    # the searched datasets only: the solves and RMSE passes scale with the columns evaluated
+    ev = evaluator if len(todo) in (0, D) else SharedEvaluator(
+        name, data.subset(todo), mean=evaluator.mean, tridiagonal_min_points=evaluator.tridiagonal_min_points)
+    objectives = LatticeObjectives(ev, lattice)
+    options["circles"] = _circles(ev.data, isolate)
+    found, outcome, wall = _search(ev, objectives, lattice, criteria, range(len(todo)), options,
                                    white_noise_nats, progress)
-    for d in todo:
+    for j, d in enumerate(todo):
         if cache is not None:
-            cache.store(keys[d], evaluator.data.labels[d], [found[c, d] for c in criteria])
-    records = [reused[d][i] if d in reused else found[c, d] for i, c in enumerate(criteria) for d in range(D)]
+            cache.store(keys[d], data.labels[d], [found[c, j] for c in criteria])
+    new = {(c, d): found[c, j] for j, d in enumerate(todo) for c in criteria}
+    records = [reused[d][i] if d in reused else new[c, d] for i, c in enumerate(criteria) for d in range(D)]
     meta = {
-        "kernel": name, "n": evaluator.data.n, **settings,
+        "kernel": name, "n": data.n, **settings,
         "final_step_ln": {c: (lattice.unit * options["min_step"][c]).tolist() for c in criteria},
-        "datasets": D, "cache": {"enabled": cache is not None, "reused": len(reused), "searched": len(todo)},
-        "unique_points": outcome.unique_points if outcome else 0, "factorizations": evaluator.factorizations,
-        "rmse_passes": evaluator.rmse_passes, "rounds": outcome.rounds if outcome else 0, "seconds": wall,
-        "seconds_by_step": dict(evaluator.seconds), "tridiagonal_forms": evaluator.tridiagonal_forms,
-        "shift_factors": evaluator.shift_factors, "tridiagonal_fallbacks": evaluator.tridiagonal_fallbacks,
+        "datasets": D, "cache": {"enabled": cache is not None, "reused": len(reused), "searched": len(todo),
+                                 "searched_datasets": [[str(data.labels[d][0]), int(data.labels[d][1])] for d in todo]},
+        "unique_points": outcome.unique_points if outcome else 0, "factorizations": ev.factorizations,
+        "rmse_passes": ev.rmse_passes, "rounds": outcome.rounds if outcome else 0, "seconds": wall,
+        "seconds_by_step": dict(ev.seconds), "tridiagonal_forms": ev.tridiagonal_forms,
+        "shift_factors": ev.shift_factors, "tridiagonal_fallbacks": ev.tridiagonal_fallbacks,
         "seconds_per_dataset": wall / len(todo) if todo else 0.0,
     }
     return LearningResult(records=records, meta=meta, points=objectives.points)
@@ -277,10 +285,11 @@ def _cached_records(cache, key, label, criteria):
 
 
 def _search(evaluator, objectives, lattice, criteria, columns, options, white_noise_nats, progress):
-    """Search ``columns`` by every criterion: ``({(criterion, d): record}, outcome, seconds)``.
+    """Search datasets ``columns`` of ``evaluator`` by every criterion: ``({(criterion, d): record}, outcome, seconds)``.
 
     Nothing is evaluated when ``columns`` is empty (``outcome`` is then ``None``).
     """
+    columns = list(columns)
     if not columns:
         return {}, None, 0.0
     # the white-noise model Q' = I (the ls -> 0 limit of eq 25): an MLE optimum must beat it clearly

@@ -37,3 +37,17 @@ def test_bench_float32_runs_and_reports_every_box_point():
     assert len(rows) == 8, res.stdout  # 4 hyperparameter values per kernel
     for ln in rows:  # one cell per noise ratio: an error pair or 'failed'
         assert len(re.findall(r"[\d.e+-]+ / [\d.e+-]+|failed", ln)) == 4, ln
+
+
+def test_bench_learning_cache_runs_and_reuses_every_unchanged_dataset_bit_for_bit():
+    res = subprocess.run(
+        [sys.executable, str(ROOT / "benchmarks/bench_learning_cache.py"), "--n", "80", "--rotations", "1",
+         "--kernels", "ks", "--width", "64", "--eval", "16", "--grid", "4", "--levels", "2"],
+        capture_output=True, text=True, timeout=600, cwd=ROOT)
+    assert res.returncode == 0, res.stderr[-3000:]
+    changed = [ln for ln in res.stdout.splitlines() if "one scene changed" in ln]
+    assert len(changed) == 3, res.stdout  # isolate none, scene, dataset
+    for ln in changed:
+        assert "reused 7, searched 1," in ln and "others bit-for-bit: True" in ln, ln
+    assert re.search(r"ninth scene added -- incremental \d+ points .* \(reused 8\), full 9 scenes \d+ points "
+                     r".*: ratio [\d.]+ points, [\d.]+ time", res.stdout), res.stdout

@@ -46,6 +46,10 @@ def _changed(data, scene, factor=1.5):
     return Datasets(data.X, T, data.rotations, data.labels, data.eval_dirs, ref, data.weights, clamp, data.log_floor)
 
 
+def _counts(res):
+    return {k: res.meta["cache"][k] for k in ("enabled", "reused", "searched")}
+
+
 def _of(records, scene):
     return [r for r in records if r["scene"] == scene]
 
@@ -60,10 +64,11 @@ def filled(data, tmp_path_factory):
 def test_a_second_learn_on_the_same_data_searches_nothing_and_returns_the_same_records(data, filled):
     cache, first = filled
     D = data.targets.shape[1]
-    assert first.meta["cache"] == {"enabled": True, "reused": 0, "searched": D}
+    assert _counts(first) == {"enabled": True, "reused": 0, "searched": D}
     assert len(list(cache.directory.glob("*.json"))) == D
     again = _learn(data, cache)
-    assert again.meta["cache"] == {"enabled": True, "reused": D, "searched": 0}
+    assert _counts(again) == {"enabled": True, "reused": D, "searched": 0}
+    assert again.meta["cache"]["searched_datasets"] == []
     assert again.meta["unique_points"] == 0 and again.points == {}
     assert again.records == first.records
     assert json.dumps(again.records, sort_keys=True) == json.dumps(first.records, sort_keys=True)
@@ -71,18 +76,29 @@ def test_a_second_learn_on_the_same_data_searches_nothing_and_returns_the_same_r
 
 def test_a_changed_scene_is_searched_again_and_the_others_are_reused_bit_for_bit(data, filled):
     cache, first = filled
-    new = _changed(data, "tilt")
-    rerun = _learn(new, cache)
+    rerun = _learn(_changed(data, "tilt"), cache)
     per_scene = sum(s == "tilt" for s, _ in data.labels)
-    assert rerun.meta["cache"]["searched"] == per_scene
-    assert rerun.meta["cache"]["reused"] == data.targets.shape[1] - per_scene
+    assert _counts(rerun) == {"enabled": True, "reused": data.targets.shape[1] - per_scene, "searched": per_scene}
+    assert rerun.meta["cache"]["searched_datasets"] == [["tilt", r] for s, r in data.labels if s == "tilt"]
     assert _of(rerun.records, "lobe") == _of(first.records, "lobe")
     assert _of(rerun.records, "tilt") != _of(first.records, "tilt")
-    # searched alone, the changed scene reaches exactly what a fresh learn of every scene reaches
-    fresh = _learn(new)
-    keys = ("value", "noise_ratio", "objective", "log_likelihood", "rmse", "rmse_clamped", "converged")
-    assert [[r[k] for k in keys] for r in _of(rerun.records, "tilt")] == \
-        [[r[k] for k in keys] for r in _of(fresh.records, "tilt")]
+    assert [(r["criterion"], r["scene"], r["r"]) for r in rerun.records] == \
+        [(r["criterion"], r["scene"], r["r"]) for r in first.records]
+
+
+def test_an_isolated_scene_searched_again_reaches_exactly_what_a_fresh_learn_reaches(data, tmp_path):
+    """isolate="scene": a scene's searches see only their own points, so searching it alone on a
+    cache of the others gives what a learn of every scene gives (up to the last bits of the
+    solves, which depend on how many columns share them)."""
+    cache = LearningCache(tmp_path)
+    _learn(data, cache, isolate="scene")
+    new = _changed(data, "tilt")
+    rerun, fresh = _learn(new, cache, isolate="scene"), _learn(new, isolate="scene")
+    assert rerun.meta["cache"]["searched"] == sum(s == "tilt" for s, _ in data.labels)
+    for a, b in zip(_of(rerun.records, "tilt"), _of(fresh.records, "tilt")):
+        assert (a["converged"], a["polls"], a["rounds"]) == (b["converged"], b["polls"], b["rounds"])
+        for k in ("value", "noise_ratio", "objective", "log_likelihood", "rmse", "rmse_clamped"):
+            assert a[k] == pytest.approx(b[k], rel=1e-12, abs=1e-9), k
 
 
 def test_a_malformed_entry_is_ignored_logged_and_recomputed(data, tmp_path, caplog):
@@ -96,9 +112,11 @@ def test_a_malformed_entry_is_ignored_logged_and_recomputed(data, tmp_path, capl
     with caplog.at_level(logging.WARNING):
         again = _learn(data, cache)
     assert sum("ignoring" in m for m in caplog.messages) == 2
-    assert 1 <= again.meta["cache"]["searched"] <= 4
-    assert again.records == [dict(r, evaluations=r2["evaluations"], seconds=r2["seconds"], polls=r2["polls"])
-                             for r, r2 in zip(first.records, again.records)]
+    searched = again.meta["cache"]["searched_datasets"]
+    assert 1 <= len(searched) <= 2
+    assert all(a == b for a, b in zip(again.records, first.records) if [a["scene"], a["r"]] not in searched)
+    assert [(r["criterion"], r["scene"], r["r"]) for r in again.records] == \
+        [(r["criterion"], r["scene"], r["r"]) for r in first.records]
     # the entries are whole again: a third learn searches nothing
     assert _learn(data, cache).meta["cache"]["searched"] == 0
 
@@ -136,7 +154,7 @@ def test_keys_change_with_one_bit_of_a_dataset_and_with_the_context(data):
 
 def test_without_a_cache_nothing_is_reused(data):
     res = _learn(data)
-    assert res.meta["cache"] == {"enabled": False, "reused": 0, "searched": data.targets.shape[1]}
+    assert _counts(res) == {"enabled": False, "reused": 0, "searched": data.targets.shape[1]}
 
 
 def test_a_circle_of_searches_ends_where_it_ends_alone():

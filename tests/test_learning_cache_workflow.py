@@ -1,0 +1,42 @@
+"""The learning cache through the workflow: adding a scene reruns `learn`, which searches only that scene.
+
+Toy scale (the smoke config, one learn job); the oracle is the first run's result file: the
+old scenes' records of the rerun must equal it bit for bit.
+"""
+import json
+
+import pytest
+import yaml
+
+from snakemake_jobs import run_smoke_targets
+from test_workflow import ROOT, _run
+
+pytestmark = pytest.mark.workflow
+
+TARGET = "results/learning/ks/N100.json"
+
+
+def test_adding_a_scene_reruns_learn_searching_only_that_scene(tmp_path):
+    work = tmp_path / "work"
+    work.mkdir()
+    run_smoke_targets(ROOT, work, [TARGET])
+    first = json.loads((work / TARGET).read_text())
+    cfg = yaml.safe_load((ROOT / "config.smoke.yaml").read_text())
+    old = sorted(cfg["scenes"])
+    rotations = cfg["sampling"]["rotations"]
+    assert first["meta"]["cache"] == {"enabled": True, "reused": 0, "searched": len(old) * rotations}
+    cfg["scenes"]["arch_b"] = {"kind": "arch", "seed": 5}
+    path = tmp_path / "nine.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    res = _run(["--configfile", str(path), "--cores", "2", "--directory", str(work), TARGET], work)
+    assert res.returncode == 0, res.stderr[-4000:]
+    assert "rule learn:" in res.stdout + res.stderr
+    log = (work / "logs/learn/ks_N100.log").read_text()
+    total = (len(old) + 1) * rotations
+    assert f"learning cache on: {len(old) * rotations} of {total} datasets reused, {rotations} searched" in log
+    second = json.loads((work / TARGET).read_text())
+    assert second["meta"]["cache"] == {"enabled": True, "reused": len(old) * rotations, "searched": rotations}
+    key = lambda r: (r["criterion"], r["scene"], r["r"])  # noqa: E731 -- the scene order follows the config's
+    assert sorted((r for r in second["records"] if r["scene"] in old), key=key) == sorted(first["records"], key=key)
+    assert {r["scene"] for r in second["records"]} == set(old) | {"arch_b"}
+    assert list((work / "results/learning/cache/ks/N100").glob("*.json"))
