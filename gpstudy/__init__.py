@@ -10,6 +10,7 @@ scripts. Imports :mod:`gpcore`, never :mod:`gpreport`.
 - :mod:`gpstudy.search`     many bounded pattern searches sharing one memo, on a nested lattice
 - :mod:`gpstudy.polish`     local models of a search's stencil: the model start and the polish
 - :mod:`gpstudy.learning`   the learner of Section 5.1 (MLE eq 25 and RMSE) and its records
+- :mod:`gpstudy.learning_cache` learning records per dataset, keyed by its data and the settings
 - :mod:`gpstudy.grids`      objectives on product grids: Figure 4, the Table 3 support rule
 - :mod:`gpstudy.sh_study`   GP versus IPI and least squares (Section 5.3), sample-count search
 - :mod:`gpstudy.io`         atomic result files, script logging, provenance

@@ -25,6 +25,28 @@ criteria is ignored with a warning (and rewritten once recomputed). Records
 round-trip through JSON exactly (floats are written with ``repr``), so a
 reused record equals the one first written bit for bit.
 
+What a rerun reproduces. Reused records are those of the run that wrote
+them, bit for bit. The searched datasets are learned on an evaluator of their
+own columns, and their searches see only the points they ask for, whereas in
+a run of every dataset the shared search lets each search jump to, and fit its
+polish models to, points other datasets' searches paid for
+(:class:`gpstudy.search.SearchOptions` ``jump``). So a changed scene's
+records can differ from those a fresh run of every scene would give: by up
+to 8e-5 nats (ks), 0.007 nats (kgd) and 0.06 nats (kp0) of likelihood at
+N = 500 (eight scenes at 512 x 256, ``benchmarks/bench_learning_cache.py``),
+and by one lattice point in some optima. Searches isolated per scene
+(``learn(isolate="scene")``: a circle of a scene's searches sees only its own
+points, and its polish evaluates the model points it has not seen) make a
+scene's records independent of the other scenes (the rerun then equals a
+fresh run to ~1e-12 nats), but they lose the points the other scenes paid for:
+against the shared search their worst learned MLE optimum is 0.61 nats lower
+for kp0 and 0.03 nats lower for kgd at N = 500 (0.013 for ks at N = 1000,
+within the 0.02-nat bar of the shared search), with 10-37 % more unique
+points; isolated per dataset, kp0 loses 3.4 nats and ks 6.8 % of RMSE. The
+shared search therefore stays the default: a full run (``learning.cache:
+false``, or an empty cache) gives its optima exactly, and a rerun differs
+from it only in the scenes it searched, by the amounts above.
+
 Bump :data:`SEARCH_VERSION` whenever the search, the polish, the evaluator or
 the record fields change in a way that changes a record.
 """

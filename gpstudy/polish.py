@@ -41,13 +41,20 @@ def polish_searches(memo, lattice, searches, atol):
     the first came out more than ``atol`` above its model's prediction (the
     model did not hold there). The best of the centre and the candidates is
     where the search ends (``polished_point`` when a candidate won).
+
+    An isolated search (one that sees only its circle's points, ``memo.isolated``)
+    first evaluates whatever it has not seen of its models' points -- the axis
+    points ``c + j h e_k``, ``|j| <= 2``, and the four corners -- so that its
+    models rest on the same points whichever other searches run beside it.
     """
+    eligible = [s for s in searches if s.polish and s.converged and not s.stopped_flat]
+    if memo.isolated:
+        _complete_model_stencils(memo, lattice, eligible)
     pending = {}
-    for s in searches:
-        if s.polish and s.converged and not s.stopped_flat:
-            candidates = _model_candidates(lattice, partial(memo.known, s), s.centre, s.final_step, s.ftol)
-            if candidates:
-                pending[s] = candidates
+    for s in eligible:
+        candidates = _model_candidates(lattice, partial(memo.known, s), s.centre, s.final_step, s.ftol)
+        if candidates:
+            pending[s] = candidates
     for attempt in (0, 1):
         tries = {s: candidates[attempt] for s, candidates in pending.items() if attempt < len(candidates)}
         points = {s: tuple(float(ci + xi * s.final_step) for ci, xi in zip(s.centre, x))
@@ -60,6 +67,26 @@ def polish_searches(memo, lattice, searches, atol):
                 s.polished_point = points[s]
             if fq <= predicted + atol:  # the model held: its minimum is the answer
                 del pending[s]
+
+
+def _complete_model_stencils(memo, lattice, searches):
+    """Evaluate, for each search, the points of its axis models (``c + j h e_k``, ``|j| <= 2``) and
+    the four corners ``c + h (+-1, +-1)`` it has not seen itself.
+
+    Isolated searches (:class:`gpstudy.search.SearchOptions` ``circles``) see
+    only their own points, so their models would otherwise be fitted to fewer
+    points than when they read what other searches paid for.
+    """
+    asks = {}
+    for s in searches:
+        c, h = s.centre, s.final_step
+        stencil = [shifted(c, k, j * h) for k in range(lattice.ndim) for j in (-2, -1, 1, 2)]
+        if lattice.ndim == 2:
+            stencil += [(c[0] + a * h, c[1] + b * h) for a in (-1, 1) for b in (-1, 1)]
+        asks[s] = [q for q in stencil if lattice.inside(q) and not memo.visible(s, q)]
+    memo.evaluate(asks)
+    for s, points in asks.items():
+        s.polls += len(points)
 
 
 def start_from_models(memo, lattice, searches):

@@ -24,7 +24,8 @@ def test_adding_a_scene_reruns_learn_searching_only_that_scene(tmp_path):
     cfg = yaml.safe_load((ROOT / "config.smoke.yaml").read_text())
     old = sorted(cfg["scenes"])
     rotations = cfg["sampling"]["rotations"]
-    assert first["meta"]["cache"] == {"enabled": True, "reused": 0, "searched": len(old) * rotations}
+    assert first["meta"]["cache"]["reused"] == 0
+    assert first["meta"]["cache"]["searched"] == len(old) * rotations
     cfg["scenes"]["arch_b"] = {"kind": "arch", "seed": 5}
     path = tmp_path / "nine.yaml"
     path.write_text(yaml.safe_dump(cfg))
@@ -35,7 +36,8 @@ def test_adding_a_scene_reruns_learn_searching_only_that_scene(tmp_path):
     total = (len(old) + 1) * rotations
     assert f"learning cache on: {len(old) * rotations} of {total} datasets reused, {rotations} searched" in log
     second = json.loads((work / TARGET).read_text())
-    assert second["meta"]["cache"] == {"enabled": True, "reused": len(old) * rotations, "searched": rotations}
+    assert second["meta"]["cache"]["reused"] == len(old) * rotations
+    assert second["meta"]["cache"]["searched_datasets"] == [["arch_b", r] for r in range(rotations)]
     key = lambda r: (r["criterion"], r["scene"], r["r"])  # noqa: E731 -- the scene order follows the config's
     assert sorted((r for r in second["records"] if r["scene"] in old), key=key) == sorted(first["records"], key=key)
     assert {r["scene"] for r in second["records"]} == set(old) | {"arch_b"}

@@ -214,6 +214,16 @@ properties:
             description: >
               Step halvings of the RMSE searches (rmse and rmse_clamped): the RMSE objective is flat near its
               optimum, so one level less loses little RMSE and saves the costliest evaluations.
+          isolate:
+            type: string
+            enum: [none, scene, dataset]
+            default: none
+            description: >
+              none - every search may jump to, and fit its polish to, points other searches paid for (the
+              shared search); scene - the searches of one scene see only their own points, so that a scene's
+              records do not depend on the other scenes (a learning-cache rerun then equals a fresh run) at
+              some cost in optima and points (gpstudy.learning_cache, benchmarks/bench_learning_cache.py);
+              dataset - likewise per scene x rotation.
       table3:
         type: object
         additionalProperties: false
