@@ -226,15 +226,7 @@ def learn(evaluator: SharedEvaluator, criteria=CRITERIA, *, bounds=None, noise_r
                    polish_atol=polish_atol, model_start=True, min_step={c: 2 ** (top - int(lv[c])) for c in criteria})
     data, D = evaluator.data, evaluator.data.targets.shape[1]
     keys = cache.keys(evaluator, settings) if cache is not None else [None] * D
-    reused = {}
-    for d in range(D):
-        recs = _cached_records(cache, keys[d], data.labels[d], criteria)
-        if recs is not None:
-            reused[d] = recs
-    circle = _circles(data, isolate) or {d: d for d in range(D)}
-    redo = {circle[d] for d in range(D) if d not in reused}  # a circle is searched whole or not at all
-    todo = [d for d in range(D) if circle[d] in redo]
-    reused = {d: recs for d, recs in reused.items() if d not in todo}
+    reused, todo = _split_by_cache(cache, keys, data, criteria, isolate)
     # the searched datasets only: the solves and RMSE passes scale with the columns evaluated
     ev = evaluator if len(todo) in (0, D) else SharedEvaluator(
         name, data.subset(todo), mean=evaluator.mean, tridiagonal_min_points=evaluator.tridiagonal_min_points)
@@ -242,10 +234,9 @@ def learn(evaluator: SharedEvaluator, criteria=CRITERIA, *, bounds=None, noise_r
     options["circles"] = _circles(ev.data, isolate)
     found, outcome, wall = _search(ev, objectives, lattice, criteria, range(len(todo)), options,
                                    white_noise_nats, progress)
-    for j, d in enumerate(todo):
-        if cache is not None:
-            cache.store(keys[d], data.labels[d], [found[c, j] for c in criteria])
     new = {(c, d): found[c, j] for j, d in enumerate(todo) for c in criteria}
+    for d in todo if cache is not None else ():
+        cache.store(keys[d], data.labels[d], [new[c, d] for c in criteria])
     records = [reused[d][i] if d in reused else new[c, d] for i, c in enumerate(criteria) for d in range(D)]
     meta = {
         "kernel": name, "n": data.n, **settings,
@@ -268,6 +259,20 @@ def _circles(data, isolate):
     if isolate not in ("scene", "dataset"):
         raise ValueError(f"isolate must be 'scene', 'dataset' or None, got {isolate!r}")
     return {d: (label[0] if isolate == "scene" else label) for d, label in enumerate(data.labels)}
+
+
+def _split_by_cache(cache, keys, data, criteria, isolate):
+    """``({d: cached records}, [datasets to search])``: a circle of ``isolate`` is searched whole or not at all."""
+    D = len(data.labels)
+    reused = {}
+    for d in range(D):
+        recs = _cached_records(cache, keys[d], data.labels[d], criteria)
+        if recs is not None:
+            reused[d] = recs
+    circle = _circles(data, isolate) or {d: d for d in range(D)}
+    redo = {circle[d] for d in range(D) if d not in reused}
+    todo = [d for d in range(D) if circle[d] in redo]
+    return {d: recs for d, recs in reused.items() if d not in todo}, todo
 
 
 def _cached_records(cache, key, label, criteria):
