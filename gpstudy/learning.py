@@ -102,7 +102,10 @@ class LearningResult:
     points: dict = field(repr=False, default_factory=dict)
 
     def memo_arrays(self) -> dict:
-        """Evaluated points as arrays: ``v, noise_ratio, ll (m, D)``, each of ``RMSE_FIELDS`` (NaN = not evaluated)."""
+        """Evaluated points as arrays: ``v, noise_ratio, ll (m, D)``, each of ``RMSE_FIELDS`` (NaN = not evaluated).
+
+        ``D`` counts the datasets searched (``meta["cache"]["searched_datasets"]``), none when all were reused.
+        """
         pts = list(self.points.values())
         D = len(pts[0].ll) if pts else 0
         nan = np.full(D, np.nan)

@@ -5,6 +5,7 @@ learning.cache, the records of every dataset already learned with the same data 
 reused from results/learning/cache/{kernel}/N{n}/ (gpstudy.learning_cache) and only the others are
 searched; the cache lies outside the rule's outputs, which Snakemake deletes before a rerun.
 """
+import numpy as np
 from threadpoolctl import threadpool_limits
 
 from data_synth.exr import read_values
@@ -36,7 +37,9 @@ log.info("learning cache %s: %d of %d datasets reused, %d searched",
 meta = {**res.meta, "metrics": dict(p.metrics), "scene_scales": data.scales_by_scene(),
         "provenance": provenance(snakemake.config)}
 atomic_write_json(snakemake.output.json, {"meta": meta, "records": res.records})
-atomic_savez(snakemake.output.points, **res.memo_arrays())
+searched = res.meta["cache"]["searched_datasets"]  # the points' columns: the datasets this job searched
+atomic_savez(snakemake.output.points, **res.memo_arrays(), scenes=np.array([s for s, _ in searched], dtype=str),
+             rs=np.array([r for _, r in searched], dtype=int))
 log.info("%d unique points, %d factorisations, %d RMSE passes, %.1f s (%.2f s per dataset); %d of %d flagged",
          meta["unique_points"], meta["factorizations"], meta["rmse_passes"], meta["seconds"],
          meta["seconds_per_dataset"], sum(r["flagged"] for r in res.records), len(res.records))
