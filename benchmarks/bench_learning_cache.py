@@ -6,26 +6,29 @@ sets per N) and learned by :func:`gpstudy.learning.learn` with the paper
 config's search (``--grid``, ``--levels``, ``--rmse-levels``, all three criteria,
 ``--eval`` x ``--eval/2`` evaluation grid). Per kernel and N it prints:
 
-1. **isolated against the current search** (``isolated=False``: a search may
-   jump to, and model with, points other searches paid for): unique points and
-   seconds of both, the worst MLE likelihood loss (nats, isolated minus current;
-   the bar is -0.02) and the worst RMSE gain (relative, of the ``rmse`` and the
+1. **each isolation of** ``--isolate`` (``none`` = the current shared search, where a
+   search may jump to, and model with, points other searches paid for;
+   ``scene``; ``dataset``) in a full run of the eight scenes: unique points and
+   seconds, and against the shared search the worst MLE likelihood loss (nats;
+   the bar is -0.02) and the worst RMSE gain (relative, of the ``rmse`` and
    ``rmse_clamped`` optima; the bar is +0.2 %);
 2. **one scene changed** (the first scene drawn with another seed), rerun on
-   a cache filled by the full run: datasets reused and searched, unique points
-   and seconds, whether every other dataset's records are bit-for-bit those
-   of the first run, and the changed scene's records against a fresh full run
-   on the changed data (largest likelihood difference in nats, largest relative
-   RMSE difference, count of differing optima) -- for the isolated search and
-   for the current one;
+   a cache filled by the full run, per isolation: datasets reused and
+   searched, unique points and seconds, whether every other dataset's records
+   are bit-for-bit those of the first run, and the changed scene's records
+   against a fresh full run on the changed data (largest likelihood difference
+   in nats, largest relative RMSE difference, optima that moved by more than
+   1e-9 relative);
 3. **a ninth scene added** (a second ``arch`` with another seed) on the cache
-   of the eight: the incremental job's unique points and seconds against a
-   full learning of the nine (the issue's bar: at most 1/4).
+   of the eight, with the default search: the incremental job's unique points
+   and seconds against a full learning of the nine (the issue's bar: at most 1/4).
 
-Single BLAS thread (``--threads``). The paper-scale measurement::
+Single BLAS thread (``--threads``). The paper-scale cost (items 2 and 3 of the
+shared search only) and the isolation comparison::
 
-    .venv/bin/python benchmarks/bench_learning_cache.py --width 1024 --n 500 1000 2000 4000 \\
-        --kernels ks kp0 kp1 kgd
+    .venv/bin/python benchmarks/bench_learning_cache.py --width 1024 --n 500 1000 2000 4000 \
+        --kernels ks kp0 kp1 kgd --isolate none
+    .venv/bin/python benchmarks/bench_learning_cache.py --width 1024 --n 500 1000 --kernels ks kp0 kp1 kgd
 """
 
 from __future__ import annotations
