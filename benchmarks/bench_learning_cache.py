@@ -23,7 +23,8 @@ config's search (``--grid``, ``--levels``, ``--rmse-levels``, all three criteria
    of the eight, with the default search: the incremental job's unique points
    and seconds against a full learning of the nine (the issue's bar: at most 1/4).
 
-Single BLAS thread (``--threads``). The paper-scale cost (items 2 and 3 of the
+Single BLAS thread (``--threads``); seconds are the process's CPU seconds
+(evaluator set-up and learning), which a loaded machine inflates less than wall time. The paper-scale cost (items 2 and 3 of the
 shared search only) and the isolation comparison::
 
     .venv/bin/python benchmarks/bench_learning_cache.py --width 1024 --n 500 1000 2000 4000 \
@@ -76,11 +77,12 @@ def datasets(maps, n, rotations, eval_width, clamp_quantile=0.999, log_floor=0.0
 
 
 def run(kernel, data, args, cache=None, isolated=None):
+    """``(result, CPU seconds)`` of one learn job's work: the evaluator's set-up and the learning."""
+    t0 = time.process_time()
     ev = SharedEvaluator(kernel, data, mean="gls")
-    t0 = time.perf_counter()
     res = learn(ev, ("mle", "rmse", "rmse_clamped"), grid=args.grid, isolate=isolated, cache=cache,
                 levels={"mle": args.levels, "rmse": args.rmse_levels, "rmse_clamped": args.rmse_levels})
-    return res, time.perf_counter() - t0
+    return res, time.process_time() - t0
 
 
 def by_key(records):
