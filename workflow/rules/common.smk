@@ -248,6 +248,12 @@ def largest_n_first(wildcards):
     return int(wildcards.n)
 
 
+def learning_cache_dir(wildcards):
+    """The per-dataset learning cache of one (kernel, N) (gpstudy.learning_cache): outside the rule's
+    outputs, which Snakemake deletes before a rerun."""
+    return f"results/learning/cache/{wildcards.kernel}/N{wildcards.n}"
+
+
 #: Priority of the SH study's reference and search jobs, above every `largest_n_first`: they depend
 #: only on the scenes and take minutes, so they start first and overlap the learning stage on the
 #: other core instead of running alone after it (one thread each: on 2 cores they used 1.2-1.4 of

@@ -201,6 +201,14 @@ properties:
         oneOf: [{type: string, enum: [gls, sample]}, {type: number}]
         default: gls
         description: "Constant prior mean f_c of the GP - gls (eq 11), sample (the sample mean) or a number."
+      cache:
+        type: boolean
+        default: true
+        description: >
+          Reuse learning records per dataset (gpstudy.learning_cache): a learn job keys each scene x rotation
+          by its samples, reference values, scene scales, kernel, N and every search setting, reuses the
+          records of keys in results/learning/cache/{kernel}/N{n}/ and searches only the others, so that
+          adding or changing one scene costs that scene's searches. false - search every dataset.
       search:
         type: object
         additionalProperties: false
@@ -224,6 +232,16 @@ properties:
             description: >
               Step halvings of the RMSE searches (rmse and rmse_clamped): the RMSE objective is flat near its
               optimum, so one level less loses little RMSE and saves the costliest evaluations.
+          isolate:
+            type: string
+            enum: [none, scene, dataset]
+            default: none
+            description: >
+              none - every search may jump to, and fit its polish to, points other searches paid for (the
+              shared search); scene - the searches of one scene see only their own points, so that a scene's
+              records do not depend on the other scenes (a learning-cache rerun then equals a fresh run) at
+              some cost in optima and points (gpstudy.learning_cache, benchmarks/bench_learning_cache.py);
+              dataset - likewise per scene x rotation.
       table3:
         type: object
         additionalProperties: false
