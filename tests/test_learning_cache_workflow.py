@@ -8,7 +8,6 @@ import json
 import pytest
 import yaml
 
-from snakemake_jobs import run_smoke_targets
 from test_workflow import ROOT, _run
 
 pytestmark = pytest.mark.workflow
@@ -19,9 +18,13 @@ TARGET = "results/learning/ks/N100.json"
 def test_adding_a_scene_reruns_learn_searching_only_that_scene(tmp_path):
     work = tmp_path / "work"
     work.mkdir()
-    run_smoke_targets(ROOT, work, [TARGET])
-    first = json.loads((work / TARGET).read_text())
     cfg = yaml.safe_load((ROOT / "config.smoke.yaml").read_text())
+    cfg["learning"]["cache"] = True  # opt-in (schema default false)
+    cached = tmp_path / "cached.yaml"
+    cached.write_text(yaml.safe_dump(cfg))
+    res = _run(["--configfile", str(cached), "--cores", "2", "--directory", str(work), TARGET], work)
+    assert res.returncode == 0, res.stderr[-4000:]
+    first = json.loads((work / TARGET).read_text())
     old = sorted(cfg["scenes"])
     rotations = cfg["sampling"]["rotations"]
     assert first["meta"]["cache"]["reused"] == 0

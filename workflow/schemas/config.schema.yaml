@@ -203,12 +203,14 @@ properties:
         description: "Constant prior mean f_c of the GP - gls (eq 11), sample (the sample mean) or a number."
       cache:
         type: boolean
-        default: true
+        default: false
         description: >
-          Reuse learning records per dataset (gpstudy.learning_cache): a learn job keys each scene x rotation
-          by its samples, reference values, scene scales, kernel, N and every search setting, reuses the
-          records of keys in results/learning/cache/{kernel}/N{n}/ and searches only the others, so that
-          adding or changing one scene costs that scene's searches. false - search every dataset.
+          true - reuse learning records per dataset (gpstudy.learning_cache): a learn job keys each scene x
+          rotation by its samples, reference values, scene scales, kernel, N and every search setting, reuses
+          the records of keys in results/learning/cache/{kernel}/N{n}/ and searches only the others, so that
+          adding or changing one scene costs that scene's searches. Off by default: a searched scene's records
+          can then differ slightly from a fresh run's (the shared search, see `search.isolate`), so the tables
+          would depend on the run's history; false - search every dataset (a fresh run's tables).
       search:
         type: object
         additionalProperties: false
