@@ -22,10 +22,14 @@ include: "workflow/rules/regression.smk"
 include: "workflow/rules/sh_study.smk"
 include: "workflow/rules/sh_setting.smk"
 include: "workflow/rules/report.smk"
+# last of the default target: the table of every job (its inputs are the targets above)
+include: "workflow/rules/job_benchmarks.smk"
 # not in the default target: the claims under data conditions (`make conditions`)
 include: "workflow/rules/conditions.smk"
 # not in the default target: the numerical stress study (`make stress`)
 include: "workflow/rules/stress.smk"
+# not in the default target: run time against error (`make timing`)
+include: "workflow/rules/timing.smk"
 
 
 rule all:

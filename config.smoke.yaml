@@ -58,3 +58,12 @@ conditions:
   list:
     - {name: paper}
     - {name: log_luminance, value: log_luminance}
+
+# Run time against error at toy scale (`make timing CONFIG=config.smoke.yaml`).
+timing:
+  repeats: 2
+  budget_seconds: 1.0
+  sh_n: [20, 50, 100]
+  learning_n: [100]
+  learning_scenes: 2
+  learning_settings: [[4, 1], [4, 2], [5, 2]]

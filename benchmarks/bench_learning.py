@@ -28,7 +28,6 @@ boxes differ there (ours bounds the noise *ratio* sn', scikit-learn the noise va
 from __future__ import annotations
 
 import argparse
-import time
 from pathlib import Path
 
 import numpy as np
@@ -39,6 +38,7 @@ from gpcore.likelihood import profiled_log_likelihood
 from gpstudy.datasets import Datasets, load_sample_sets
 from gpstudy.evaluator import SharedEvaluator
 from gpstudy.learning import learn
+from gpstudy.sklearn_reference import coarse_start, sklearn_fit
 
 SCENES = ["arch", "sun_sky", "overcast", "studio", "window_room", "warehouse_lamps", "night_city", "forest_canopy"]
 
@@ -60,24 +60,6 @@ def datasets(n, workdir, rotations, seed=2022):
             R.append(rot)
             labels.append((s, r))
     return Datasets(sphere.fibonacci_sphere(n), np.column_stack(T), np.stack(R), labels)
-
-
-def sklearn_fit(X, t, ls0, sn0, bounds):
-    from sklearn.gaussian_process import GaussianProcessRegressor
-    from sklearn.gaussian_process.kernels import RBF, ConstantKernel, WhiteKernel
-
-    from gpcore.regression import GaussianProcess
-
-    y = t - t.mean()
-    sf2 = GaussianProcess(kernels.make("ks", ls=ls0), sn0, mean="sample").fit(X, t).sigma_f2
-    k = (ConstantKernel(sf2, (1e-8 * sf2, 1e8 * sf2)) * RBF(ls0, bounds)
-         + WhiteKernel(sn0**2 * sf2, (1e-12 * sf2, 1e4 * sf2)))
-    t0 = time.perf_counter()
-    gp = GaussianProcessRegressor(k, n_restarts_optimizer=0, normalize_y=False, random_state=0).fit(X, y)
-    dt = time.perf_counter() - t0
-    p = gp.kernel_.get_params()
-    sf2, ls, sn2 = p["k1__k1__constant_value"], p["k1__k2__length_scale"], p["k2__noise_level"]
-    return dt, float(ls), float(np.sqrt(sn2 / sf2))
 
 
 def main():
@@ -102,13 +84,12 @@ def main():
             ev = SharedEvaluator("ks", data, mean="sample")
             res = learn(ev, criteria=("mle",), grid=args.grid, levels=args.levels)
             ours = res.meta["seconds"] / D
-            pts = res.memo_arrays()
             picks = np.linspace(0, D - 1, min(args.sk_datasets, D)).round().astype(int)
             times, gaps = [], []
             for d in picks:
                 X = data.X @ data.rotations[d].T
                 t = data.targets[:, d]
-                start = _coarse_start(res, pts, d, args.grid, bounds)
+                start = coarse_start(res, d)
                 dt, ls, sn = sklearn_fit(X, t, *start, bounds)
                 rec = res.records[d]
                 k = kernels.make("ks", ls=ls)
@@ -131,16 +112,6 @@ def main():
         ok = speed >= 10 and bool(gap >= -args.equal_nats)  # NaN (no dataset off the bounds) is not met
         print(f"N = {n}: {speed:.1f}x faster, worst likelihood gap {gap:+.3f} nats -> target "
               f"{'met' if ok else 'NOT met'} (>= 10x, gap >= -{args.equal_nats:g} nats)")
-
-
-def _coarse_start(res, pts, d, grid, bounds):
-    """The best coarse-grid point of dataset d (where our compass refinement started)."""
-    lv = np.linspace(np.log(bounds[0]), np.log(bounds[1]), grid)
-    nb = res.meta["bounds"]["noise_ratio"]
-    ln = np.linspace(np.log(nb[0]), np.log(nb[1]), grid)
-    on = np.isclose(np.log(pts["v"])[:, None], lv).any(1) & np.isclose(np.log(pts["noise_ratio"])[:, None], ln).any(1)
-    i = np.flatnonzero(on)[np.argmax(pts["ll"][on, d])]
-    return float(pts["v"][i]), float(pts["noise_ratio"][i])
 
 
 if __name__ == "__main__":

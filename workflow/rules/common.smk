@@ -361,6 +361,14 @@ PEAKS = {
     # float64 matrices (Q', its Cholesky and L D L^T factors)
     "stress": Peak(1973, 1107),
     "stress_report": Peak(141, 2),
+    # estimated: reads a few hundred small TSV files
+    "job_benchmarks": Peak(130, 5),
+    # timing_*: estimates from a paper-scale trial of the n = 8000 SH case (1 BLAS thread, loaded machine,
+    # ~1 GB: K, its factor and T); to be replaced by the measured figures of `make timing`
+    "timing_sh": Peak(1200, 300),
+    "timing_regression": Peak(900, 400),
+    "timing_learning": Peak(600, 600),
+    "timing_report": Peak(200, 20),
 }
 #: the sizes at which PEAKS were measured (config.yaml's), for ScaledPeak
 PEAK_SCALE = {

@@ -461,6 +461,45 @@ properties:
       lmax: {type: integer, minimum: 0, default: 10, description: "Degree of the SH coefficients compared (eq 35)."}
       test_points: {type: integer, minimum: 1, default: 200, description: "Directions the posterior mean is compared at."}
       seed: {type: integer, minimum: 0, default: 0, description: "Seed of the random and clustered point sets and the test directions."}
+  timing:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: >
+      Run time against error (gpstudy.timing, workflow/rules/timing.smk, `make timing`; not part of the
+      default target). Every job runs with 1 BLAS thread; every time is a median of up to `repeats`
+      runs and is also given as a ratio to a float64 Cholesky of the same n measured in the same job.
+      The defaults are the paper-scale study; config.smoke.yaml sets a toy one.
+    properties:
+      repeats: {type: integer, minimum: 1, default: 3, description: "Runs per measurement; the median is kept."}
+      budget_seconds:
+        type: number
+        exclusiveMinimum: 0
+        default: 10.0
+        description: "A measurement stops repeating once its runs took this long (at least one run): the n = 8000 builds run once."
+      sh_n:
+        type: array
+        minItems: 1
+        items: {type: integer, minimum: 2}
+        default: [100, 200, 400, 800, 1600, 3200, 5000, 8000]
+        description: "Sample counts of the SH timing (unrotated Fibonacci sets); the degrees are sh_study.table_degrees, the kernel, noise ratio and ridge those of sh_study."
+      learning_n:
+        type: array
+        minItems: 1
+        items: {type: integer, minimum: 2}
+        default: [500, 1000]
+        description: "Sample counts of the learning timing; each must be one of sampling.n (its sample files are used)."
+      learning_scenes:
+        type: integer
+        minimum: 1
+        default: 3
+        description: "The learning timing's datasets: rotation 0 of the first this many scenes, at each of learning_n."
+      learning_settings:
+        type: array
+        minItems: 1
+        default: [[9, 1], [9, 2], [9, 3], [5, 3]]
+        description: "(grid, levels) pairs of the learner (learning.search) timed against the continuous optimum; the first also starts scikit-learn."
+        items: {type: array, minItems: 2, maxItems: 2, items: {type: integer, minimum: 1}}
   conditions:
     type: object
     additionalProperties: false

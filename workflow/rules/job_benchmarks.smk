@@ -1,0 +1,30 @@
+# One table of every job (issue 12): the `benchmark:` file of every job run in this directory,
+# read at run time. It runs last: its inputs are every other final target of `rule all`
+# (ALL_TARGETS as it stands when this file is included, after every stage), so each job of the
+# default target has finished and written its benchmark file; it depends on no benchmark file
+# itself, which would be a cycle for its own. Include it after the stages of the default target.
+
+JOB_BENCHMARK_INPUTS = list(ALL_TARGETS)
+
+
+rule job_benchmarks:
+    input:
+        JOB_BENCHMARK_INPUTS,
+    output:
+        csv="reports/job_benchmarks.csv",
+        md="reports/job_benchmarks.md",
+    params:
+        root="results/benchmarks",
+    log:
+        "logs/job_benchmarks/job_benchmarks.log",
+    benchmark:
+        "results/benchmarks/job_benchmarks/job_benchmarks.tsv"
+    threads: 1
+    resources:
+        mem_mb=peak_mem_mb("job_benchmarks"),
+        runtime=peak_runtime("job_benchmarks"),
+    script:
+        "../scripts/job_benchmarks.py"
+
+
+ALL_TARGETS += ["reports/job_benchmarks.csv", "reports/job_benchmarks.md"]
