@@ -8,7 +8,7 @@ CLUSTER_STAMP := $(VENV)/.installed-cluster
 CORES  ?= all
 CONFIG ?= config.yaml
 
-.PHONY: reproduce test cluster-test smoke conditions bench report stress clean
+.PHONY: reproduce test cluster-test smoke conditions bench report stress timing clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -41,6 +41,10 @@ cluster-test: $(CLUSTER_STAMP)
 # the numerical stress study (README "Numerical stress study"): its own target, not in `make reproduce`
 stress: $(STAMP)
 	$(BIN)/snakemake --configfile $(CONFIG) --cores $(CORES) reports/stress.md reports/stress.png
+
+# run time against error (README "Run time against error"): its own target, not in `make reproduce`
+timing: $(STAMP)
+	$(BIN)/snakemake --configfile $(CONFIG) --cores $(CORES) reports/timing.md
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_gpcore.py

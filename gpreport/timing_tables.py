@@ -25,7 +25,8 @@ _TIMES = ["seconds", "runs", "cholesky_seconds"]
 COLUMNS = {
     "sh": ["n", "L", "method", "scene", *_TIMES, "error"],
     "regression": ["kernel", "n", "scene", "value", "noise_ratio", *_TIMES, "rmse"],
-    "learning": ["n", "method", "grid", "levels", "scene", "r", *_TIMES, "log_likelihood", "gap_nats"],
+    "learning": ["n", "method", "grid", "levels", "scene", "r", *_TIMES, "log_likelihood", "value", "noise_ratio",
+                 "in_box", "gap_nats"],
 }
 
 
@@ -59,7 +60,8 @@ def learning_summary(df: pd.DataFrame) -> pd.DataFrame:
     d = df.assign(setting=setting_labels(df))
     g = d.groupby(["n", "method", "setting"], sort=False)
     return g.agg(seconds=("seconds", "median"), ratio=("ratio", "median"), median_gap=("gap_nats", "median"),
-                 max_gap=("gap_nats", "max"), datasets=("scene", "size")).reset_index()
+                 max_gap=("gap_nats", "max"), datasets=("scene", "size"),
+                 outside_box=("in_box", lambda b: int((~b.astype(bool)).sum()))).reset_index()
 
 
 def setting_labels(df: pd.DataFrame) -> pd.Series:
@@ -100,7 +102,9 @@ def timing_markdown(sh: pd.DataFrame, regression: pd.DataFrame, learning: pd.Dat
              "gpstudy.learning.learn on all datasets of an N at once, its time per dataset the batch's over the "
              "datasets; `lbfgsb_polish`: scipy's L-BFGS-B in (ln ls, ln sn') polished from the best learner "
              "optimum (the continuous reference); `sklearn`: scikit-learn's GaussianProcessRegressor "
-             "(gpstudy.sklearn_reference). The gap is the best eq 25 found by any method minus the method's own, "
-             "in nats.", "",
+             "(gpstudy.sklearn_reference). The gap is the best eq 25 found inside the learner's box (ls in "
+             "kernels.DEFAULT_BOUNDS, sn' in learning.noise_ratio_bounds) minus the method's own, in nats. "
+             "scikit-learn bounds the noise variance instead, and where it ends below the box's smallest sn' "
+             "(`outside_box`) its gap can be negative: a likelihood the learner's box does not allow.", "",
              learning_summary(learning).to_markdown(index=False, floatfmt=".3g"), ""]
     return "\n".join(lines)

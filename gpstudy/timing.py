@@ -240,17 +240,39 @@ def _learner_runs(data, settings, noise_ratio_bounds, repeats, log):
     return out
 
 
+def _dataset_results(runs, data, d, bounds, noise_ratio_bounds) -> list[tuple]:
+    """``(method, setting, seconds, runs, ln p, v, sn')`` of every method on dataset ``d``.
+
+    The continuous optimum (``lbfgsb_polish``) is the better of L-BFGS-B
+    started at the best learner optimum and at scikit-learn's optimum clipped
+    into the learner's box; its time is that of the first.
+    """
+    X, t = data.X, data.targets[:, d]
+    found = [("learner", s, sec, nr, r.records[d]["log_likelihood"], r.records[d]["value"],
+              r.records[d]["noise_ratio"]) for s, sec, nr, r in runs]
+    dt, ls, sn = sklearn_fit(X, t, *coarse_start(runs[0][3], d), bounds)
+    ll_sk = profiled_log_likelihood(kernels.make("ks", ls=ls), sn, X, t, mean="sample")
+    top = max(found, key=lambda f: f[4])
+    t0 = time.perf_counter()
+    polished = continuous_optimum("ks", X, t, top[5:], bounds, noise_ratio_bounds)
+    seconds = time.perf_counter() - t0
+    clipped = (float(np.clip(ls, *bounds)), float(np.clip(sn, *noise_ratio_bounds)))
+    polished = max(polished, continuous_optimum("ks", X, t, clipped, bounds, noise_ratio_bounds))
+    return found + [("lbfgsb_polish", None, seconds, 1, *polished), ("sklearn", None, dt, 1, ll_sk, ls, sn)]
+
+
 def learning_rows(data_by_n: dict, settings, noise_ratio_bounds, repeats: Repeats, log=None) -> list[dict]:
-    """One row per (N, method, setting, dataset): seconds per dataset and the likelihood gap in nats.
+    """One row per (N, method, setting, dataset): seconds per dataset, the optimum and its likelihood gap in nats.
 
     The model is ks with the sample mean (the one scikit-learn fits,
     :mod:`gpstudy.sklearn_reference`). ``settings``: ``(grid, levels)`` pairs of
     the learner, run on all datasets of an N at once (its time per dataset is
-    the batch's over ``D``). Per dataset the continuous optimum
-    (:func:`continuous_optimum`) is polished from the best learner optimum;
-    the gap of a method is the best ``ln p`` found by any method minus its own
-    (>= 0; 0 for the best). scikit-learn starts at the first setting's best
-    coarse point (:func:`gpstudy.sklearn_reference.coarse_start`).
+    the batch's over ``D``). The gap of a method is the best ``ln p`` (eq 25)
+    found inside the learner's box -- by a learner setting or the continuous
+    optimum of :func:`_dataset_results` -- minus its own: >= 0 inside the box.
+    scikit-learn bounds the noise variance, not ``sn'``, and may end outside
+    the box (``in_box`` false), with a negative gap. It starts at the first
+    setting's best coarse point (:func:`gpstudy.sklearn_reference.coarse_start`).
     """
     bounds = kernels.DEFAULT_BOUNDS["ks"]["ls"]
     rows = []
@@ -258,20 +280,14 @@ def learning_rows(data_by_n: dict, settings, noise_ratio_bounds, repeats: Repeat
         chol = cholesky_seconds(n, repeats)
         runs = _learner_runs(data, settings, noise_ratio_bounds, repeats, log)
         for d, label in enumerate(data.labels):
-            t = data.targets[:, d]
-            found = [("learner", s, sec, nr, r.records[d]["log_likelihood"]) for s, sec, nr, r in runs]
-            top = max(runs, key=lambda run: run[3].records[d]["log_likelihood"])[3].records[d]
-            t0 = time.perf_counter()
-            ll_c, _, _ = continuous_optimum("ks", data.X, t, (top["value"], top["noise_ratio"]), bounds,
-                                            noise_ratio_bounds)
-            found.append(("lbfgsb_polish", None, time.perf_counter() - t0, 1, ll_c))
-            dt, ls, sn = sklearn_fit(data.X, t, *coarse_start(runs[0][3], d), bounds)
-            ll_sk = profiled_log_likelihood(kernels.make("ks", ls=ls), sn, data.X, t, mean="sample")
-            found.append(("sklearn", None, dt, 1, ll_sk))
-            best = max(f[4] for f in found)
-            for method, setting, sec, nr, ll in found:
+            found = _dataset_results(runs, data, d, bounds, noise_ratio_bounds)
+            inside = [bounds[0] <= f[5] <= bounds[1] and noise_ratio_bounds[0] <= f[6] <= noise_ratio_bounds[1]
+                      for f in found]
+            best = max(f[4] for f, ok in zip(found, inside) if ok)
+            for (method, setting, sec, nr, ll, v, sn), ok in zip(found, inside):
                 rows.append({"n": int(n), "method": method, "grid": setting[0] if setting else None,
                              "levels": setting[1] if setting else None, "scene": label[0], "r": int(label[1]),
                              "seconds": sec, "runs": nr, "cholesky_seconds": chol, "log_likelihood": float(ll),
+                             "value": float(v), "noise_ratio": float(sn), "in_box": bool(ok),
                              "gap_nats": float(best - ll)})
     return rows

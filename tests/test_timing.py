@@ -97,10 +97,13 @@ def test_learning_gaps_are_measured_from_the_best_found(tmp_path):
     df = pd.DataFrame(timing.learning_rows({80: data}, [(4, 1), (5, 2)], (1e-3, 3.0), timing.Repeats(1, 60.0)))
     assert set(df["method"]) == {"learner", "lbfgsb_polish", "sklearn"}
     assert len(df) == 2 * (2 + 2)
-    assert (df["gap_nats"] >= 0).all() and (df["seconds"] > 0).all()
-    np.testing.assert_allclose(df.groupby("scene")["gap_nats"].min(), 0.0, atol=0)  # the best has no gap
-    best = df.groupby("scene")["log_likelihood"].transform("max")
-    np.testing.assert_allclose(df["gap_nats"], best - df["log_likelihood"], rtol=0, atol=1e-12)
+    assert (df["seconds"] > 0).all() and df[df["method"] != "sklearn"]["in_box"].all()
+    inside = df[df["in_box"]]
+    assert (inside["gap_nats"] >= 0).all()
+    np.testing.assert_allclose(inside.groupby("scene")["gap_nats"].min(), 0.0, atol=0)  # the best has no gap
+    best = inside.groupby("scene")["log_likelihood"].max()
+    np.testing.assert_allclose(df["gap_nats"], df["scene"].map(best) - df["log_likelihood"], rtol=0, atol=1e-12)
+    assert (df[~df["in_box"]]["noise_ratio"] < 1e-3).all()  # only scikit-learn leaves the box, by its noise
     # the polish starts at the best learner optimum, so it does not end below it (L-BFGS-B only descends)
     pol = df[df["method"] == "lbfgsb_polish"].set_index("scene")["log_likelihood"]
     top = df[df["method"] == "learner"].groupby("scene")["log_likelihood"].max()
