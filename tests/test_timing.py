@@ -164,3 +164,44 @@ def test_smoke_workflow_writes_the_timing_report_and_the_job_table(tmp_path):
     jobs = pd.read_csv(tmp_path / "reports/job_benchmarks.csv")
     assert {"sh_errors", "learn", "claims"} <= set(jobs["rule"]) and "job_benchmarks" not in set(jobs["rule"])
     assert (jobs["wall_s"] >= 0).all()
+
+
+def _dry_run_rules(tmp_path, targets, config=None):
+    import subprocess
+    import sys
+
+    import snakemake_jobs
+
+    res = subprocess.run([sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "Snakefile"), "--configfile",
+                          str(config or ROOT / "config.smoke.yaml"), "--cores", "1", "--dry-run", "--forceall",
+                          "--directory", str(tmp_path), *targets], cwd=tmp_path, capture_output=True, text=True,
+                         timeout=600, check=False)
+    return res, [j["rule"] for j in snakemake_jobs.jobs(res.stdout + res.stderr).values()]
+
+
+@pytest.mark.workflow
+def test_the_default_target_has_the_job_table_last_and_no_timing_job(tmp_path):
+    res, rules = _dry_run_rules(tmp_path, [])
+    assert res.returncode == 0, res.stderr[-3000:]
+    assert "job_benchmarks" in rules and not [r for r in rules if r.startswith("timing")]
+    # every other final report is an input of the job table, so it runs after them
+    text = res.stdout + res.stderr
+    block = text[text.index("rule job_benchmarks:"):].split("\n\n")[0]
+    for report in ("reports/claims.md", "reports/figure6.png", "reports/sh_setting.md", "reports/figure5.png"):
+        assert report in block, report
+    res, rules = _dry_run_rules(tmp_path, ["reports/timing.md"])
+    assert res.returncode == 0, res.stderr[-3000:]
+    assert {"timing_sh", "timing_regression", "timing_learning", "timing_report"} <= set(rules)
+    assert "job_benchmarks" not in rules
+
+
+@pytest.mark.workflow
+def test_a_learning_n_outside_the_sampled_ones_fails_at_start(tmp_path):
+    import yaml
+
+    cfg = yaml.safe_load((ROOT / "config.smoke.yaml").read_text())
+    cfg["timing"]["learning_n"] = [300]
+    path = tmp_path / "bad.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    res, _ = _dry_run_rules(tmp_path, ["reports/timing.md"], config=path)
+    assert res.returncode != 0 and "timing.learning_n: 300 is not one of sampling.n" in res.stdout + res.stderr
