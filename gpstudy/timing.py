@@ -261,6 +261,11 @@ def _dataset_results(runs, data, d, bounds, noise_ratio_bounds) -> list[tuple]:
     return found + [("lbfgsb_polish", None, seconds, 1, *polished), ("sklearn", None, dt, 1, ll_sk, ls, sn)]
 
 
+def _in_box(x, bounds, rtol=1e-9) -> bool:
+    """``low <= x <= high`` up to the rounding of ``exp(ln bound)`` (an optimiser's answer on a bound)."""
+    return bounds[0] * (1 - rtol) <= x <= bounds[1] * (1 + rtol)
+
+
 def learning_rows(data_by_n: dict, settings, noise_ratio_bounds, repeats: Repeats, log=None) -> list[dict]:
     """One row per (N, method, setting, dataset): seconds per dataset, the optimum and its likelihood gap in nats.
 
@@ -281,8 +286,7 @@ def learning_rows(data_by_n: dict, settings, noise_ratio_bounds, repeats: Repeat
         runs = _learner_runs(data, settings, noise_ratio_bounds, repeats, log)
         for d, label in enumerate(data.labels):
             found = _dataset_results(runs, data, d, bounds, noise_ratio_bounds)
-            inside = [bounds[0] <= f[5] <= bounds[1] and noise_ratio_bounds[0] <= f[6] <= noise_ratio_bounds[1]
-                      for f in found]
+            inside = [_in_box(f[5], bounds) and _in_box(f[6], noise_ratio_bounds) for f in found]
             best = max(f[4] for f, ok in zip(found, inside) if ok)
             for (method, setting, sec, nr, ll, v, sn), ok in zip(found, inside):
                 rows.append({"n": int(n), "method": method, "grid": setting[0] if setting else None,

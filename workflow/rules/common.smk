@@ -363,12 +363,12 @@ PEAKS = {
     "stress_report": Peak(141, 2),
     # estimated: reads a few hundred small TSV files
     "job_benchmarks": Peak(130, 5),
-    # timing_*: estimates from a paper-scale trial of the n = 8000 SH case (1 BLAS thread, loaded machine,
-    # ~1 GB: K, its factor and T); to be replaced by the measured figures of `make timing`
-    "timing_sh": Peak(1200, 300),
-    "timing_regression": Peak(900, 400),
-    "timing_learning": Peak(600, 600),
-    "timing_report": Peak(200, 20),
+    # timing_*: measured on their own target (`make timing`, the schema's defaults on config.yaml's scenes, 1 BLAS
+    # thread, loaded machine: mean load 66 %), not in the paper run; timing_sh's n = 8000 holds K, its factor and T
+    "timing_sh": Peak(1195, 168),
+    "timing_regression": Peak(368, 52),
+    "timing_learning": Peak(187, 41),
+    "timing_report": Peak(261, 11),
 }
 #: the sizes at which PEAKS were measured (config.yaml's), for ScaledPeak
 PEAK_SCALE = {
