@@ -1,4 +1,4 @@
-"""Atomic result files, logging and provenance for the workflow's scripts.
+"""Atomic result files, logging and provenance for the workflow's scripts; the reader of a reference file.
 
 Every output is written to a temporary file in its destination folder and
 renamed into place, so an interrupted job never leaves a half-written file
@@ -30,6 +30,7 @@ __all__ = [
     "script_logging",
     "provenance",
     "config_hash",
+    "read_sh_reference",
 ]
 
 
@@ -159,3 +160,11 @@ def _git_revision() -> str:
         return out.stdout.strip() or "unknown"
     except Exception:
         return "unknown"
+
+
+def read_sh_reference(path, scene: str) -> np.ndarray:
+    """The reference SH coefficients in ``path`` (the sh_reference rule's file), which must name ``scene``."""
+    with np.load(path) as z:
+        if str(z["scene"]) != scene:
+            raise ValueError(f"{path}: holds the reference of scene {str(z['scene'])!r}, expected {scene!r}")
+        return z["coefficients"]

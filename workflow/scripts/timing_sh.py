@@ -1,7 +1,6 @@
 """Run time against Er (eq 39) of the four SH routes (gpstudy.timing.sh_rows): results/timing/sh.{csv,json}."""
 import time
 
-import numpy as np
 import pandas as pd
 from threadpoolctl import threadpool_limits
 
@@ -9,26 +8,17 @@ from data_synth.exr import read_values
 from gpcore import kernels
 from gpcore.equirect import EquirectLookup
 from gpstudy import timing
-from gpstudy.io import atomic_write_json, atomic_write_text, script_logging
+from gpstudy.io import atomic_write_json, atomic_write_text, read_sh_reference, script_logging
 
 log = script_logging(snakemake)
 p, c = snakemake.params, snakemake.params.sh
-
-
-def reference_coefficients(scene):
-    """The reference SH coefficients of ``scene`` from its file, which must name that scene."""
-    path = p.references[scene]
-    with np.load(path) as z:
-        if str(z["scene"]) != scene:
-            raise ValueError(f"{path}: holds the reference of scene {str(z['scene'])!r}, expected {scene!r}")
-        return z["coefficients"]
 
 
 t0 = time.perf_counter()
 with threadpool_limits(snakemake.threads):
     lookups = {s: EquirectLookup(read_values(p.scene_maps[s], value=p.value)) for s in p.scene_maps}
     rows = timing.sh_rows(kernels.make(c["kernel"], **c["hyper"]), c["noise_ratio"], lookups,
-                          {s: reference_coefficients(s) for s in lookups}, p.ns, c["table_degrees"],
+                          {s: read_sh_reference(p.references[s], s) for s in lookups}, p.ns, c["table_degrees"],
                           c["lsq_regularization"], timing.Repeats(p.repeats["repeats"], p.repeats["budget_seconds"]),
                           log=log.info)
     info = timing.run_info(snakemake.threads, p.repeats, time.perf_counter() - t0)
