@@ -152,7 +152,8 @@ def sh_rows(kernel, noise_ratio, lookups: dict, references: dict, ns, degrees, r
 
     ``lookups``: scene -> callable ``(m, 3) -> (m,)``; ``references``: scene ->
     reference coefficients (at least ``(max(degrees) + 1)^2``). The samples are
-    the unrotated Fibonacci set of ``n`` points (one rotation of the SH study's).
+    the unrotated Fibonacci set of ``n`` points (the SH study's set at azimuth 0;
+    the study averages ``Er`` over random azimuths).
     """
     scenes = list(lookups)
     rows = []

@@ -72,7 +72,7 @@ def test_read_values_takes_the_workflow_value_spec(tmp_path):
 # ---- every stage that reads a map for the GP honours `value`; the SH study stays on luminance
 
 ROOT = Path(__file__).resolve().parent.parent
-SH_SCRIPTS = {"sh_reference.py", "sh_errors.py", "rotation.py"}  # the SH study: linear luminance always
+SH_SCRIPTS = {"sh_reference.py", "sh_errors.py", "rotation.py", "timing_sh.py"}  # the SH study (and its timing): linear luminance always
 
 
 def _rules():
