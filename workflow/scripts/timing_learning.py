@@ -7,7 +7,7 @@ from threadpoolctl import threadpool_limits
 
 from gpstudy import timing
 from gpstudy.datasets import load_sample_sets
-from gpstudy.io import atomic_write_json, atomic_write_text, script_logging
+from gpstudy.io import atomic_write_json, atomic_write_text, provenance, script_logging
 
 log = script_logging(snakemake)
 p = snakemake.params
@@ -18,5 +18,5 @@ with threadpool_limits(snakemake.threads):
                                 timing.Repeats(p.repeats["repeats"], p.repeats["budget_seconds"]), log=log.info)
     info = timing.run_info(snakemake.threads, p.repeats, time.perf_counter() - t0)
 atomic_write_text(snakemake.output.csv, pd.DataFrame(rows).to_csv(index=False))
-atomic_write_json(snakemake.output.json, info)
+atomic_write_json(snakemake.output.json, {**info, "provenance": provenance(snakemake.config)})
 log.info("%d rows in %.1f s", len(rows), info["seconds"])

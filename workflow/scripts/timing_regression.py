@@ -11,7 +11,7 @@ from threadpoolctl import threadpool_limits
 from data_synth.exr import read_values
 from gpstudy import timing
 from gpstudy.datasets import load_sample_sets
-from gpstudy.io import atomic_write_json, atomic_write_text, script_logging
+from gpstudy.io import atomic_write_json, atomic_write_text, provenance, script_logging
 
 log = script_logging(snakemake)
 p = snakemake.params
@@ -33,5 +33,6 @@ with threadpool_limits(snakemake.threads):
                                   mean=p.mean, log=log.info)
     info = timing.run_info(snakemake.threads, p.repeats, time.perf_counter() - t0)
 atomic_write_text(snakemake.output.csv, pd.DataFrame(rows).to_csv(index=False))
-atomic_write_json(snakemake.output.json, {**info, "grid_pixels": len(grid), "mean": p.mean})
+atomic_write_json(snakemake.output.json,
+                  {**info, "provenance": provenance(snakemake.config), "grid_pixels": len(grid), "mean": p.mean})
 log.info("%d rows in %.1f s", len(rows), info["seconds"])

@@ -8,7 +8,7 @@ from data_synth.exr import read_values
 from gpcore import kernels
 from gpcore.equirect import EquirectLookup
 from gpstudy import timing
-from gpstudy.io import atomic_write_json, atomic_write_text, read_sh_reference, script_logging
+from gpstudy.io import atomic_write_json, atomic_write_text, provenance, read_sh_reference, script_logging
 
 log = script_logging(snakemake)
 p, c = snakemake.params, snakemake.params.sh
@@ -23,5 +23,5 @@ with threadpool_limits(snakemake.threads):
                           log=log.info)
     info = timing.run_info(snakemake.threads, p.repeats, time.perf_counter() - t0)
 atomic_write_text(snakemake.output.csv, pd.DataFrame(rows).to_csv(index=False))
-atomic_write_json(snakemake.output.json, info)
+atomic_write_json(snakemake.output.json, {**info, "provenance": provenance(snakemake.config)})
 log.info("%d rows in %.1f s; %s", len(rows), info["seconds"], timing.machine_line(info["machine"]))
