@@ -2,7 +2,7 @@
 
 - :func:`sh_figure`: one row per scene, one panel per L; one line per SH route
   through its points over n (a Pareto view: down and left is better);
-- :func:`regression_figure`: one line per kernel through its points over N;
+- :func:`regression_figure`: one panel per scene, one line per kernel through its points over N;
 - :func:`learning_figure`: one panel per N; each learner setting, the
   continuous polish and scikit-learn as a point (median over datasets), the
   gap on a symmetric-log axis (0 is the best found).
@@ -15,7 +15,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
-from gpreport.timing_tables import learning_summary, regression_summary
+from gpreport.timing_tables import learning_summary
 
 __all__ = ["learning_figure", "regression_figure", "sh_figure"]
 
@@ -51,16 +51,22 @@ def sh_figure(df):
 
 
 def regression_figure(df):
-    """Fit-plus-predict time against mean RMSE over scenes, one line per kernel over N."""
-    s = regression_summary(df)
-    fig, ax = plt.subplots(figsize=(5.5, 4.0))
-    for kernel, g in s.groupby("kernel", sort=False):
-        g = g.sort_values("n")
-        ax.loglog(g["seconds"], g["mean_rmse"], "o-", ms=4, label=kernel)
-        _label_ends(ax, g["seconds"].to_numpy(), g["mean_rmse"].to_numpy(), g["n"].to_numpy())
-    ax.set_xlabel("seconds (fit + prediction)")
-    ax.set_ylabel("RMSE, mean over scenes")
-    ax.legend(fontsize=8)
+    """Fit-plus-predict time against RMSE, one panel per scene, one line per kernel over N."""
+    scenes = list(dict.fromkeys(df["scene"]))
+    cols = min(4, len(scenes))
+    rows = -(-len(scenes) // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(3.8 * cols, 3.0 * rows), squeeze=False)
+    for ax, scene in zip(axes.flat, scenes):
+        for kernel, g in df[df["scene"] == scene].groupby("kernel", sort=False):
+            g = g.sort_values("n")
+            ax.loglog(g["seconds"], g["rmse"], "o-", ms=3, label=kernel)
+            _label_ends(ax, g["seconds"].to_numpy(), g["rmse"].to_numpy(), g["n"].to_numpy())
+        ax.set_title(scene, fontsize=9)
+        ax.set_xlabel("seconds (fit + prediction)")
+        ax.set_ylabel("RMSE")
+    for ax in list(axes.flat)[len(scenes):]:
+        ax.set_visible(False)
+    axes[0, 0].legend(fontsize=7)
     fig.tight_layout()
     return fig
 

@@ -50,9 +50,15 @@ def sh_summary(df: pd.DataFrame) -> pd.DataFrame:
 
 
 def regression_summary(df: pd.DataFrame) -> pd.DataFrame:
-    """Per (kernel, N): fit-plus-predict time, its ratio and the mean RMSE over scenes."""
+    """Per (kernel, N): fit-plus-predict time, its ratio and the median and largest RMSE over scenes.
+
+    The median, not the mean: a scene whose small bright sources a sample set
+    hits or misses has an RMSE hundreds of times the others' and would make
+    the mean its own.
+    """
     g = df.groupby(["kernel", "n"], sort=False)
-    return g.agg(seconds=("seconds", "first"), ratio=("ratio", "first"), mean_rmse=("rmse", "mean")).reset_index()
+    return g.agg(seconds=("seconds", "first"), ratio=("ratio", "first"), median_rmse=("rmse", "median"),
+                 max_rmse=("rmse", "max")).reset_index()
 
 
 def learning_summary(df: pd.DataFrame) -> pd.DataFrame:
@@ -94,8 +100,8 @@ def timing_markdown(sh: pd.DataFrame, regression: pd.DataFrame, learning: pd.Dat
              sh_summary(sh).to_markdown(index=False, floatfmt=".3g"), "",
              "## Regression (reports/timing_regression.png, reports/timing_regression.csv)", "",
              "Per kernel at the Table 3 settings: one fit and one prediction of the posterior mean (eq 13) on the "
-             "learning evaluation grid, against the plain pixel RMSE there, mean over scenes (rotation 0 of "
-             "every scene at each sampling N).", "",
+             "learning evaluation grid, against the plain pixel RMSE there (rotation 0 of every scene at each "
+             "sampling N; the plot has a panel per scene, the table the median and largest over scenes).", "",
              regression_summary(regression).to_markdown(index=False, floatfmt=".3g"), "",
              "## Learning (reports/timing_learning.png, reports/timing_learning.csv)", "",
              "ks with the sample mean, MLE only, on rotation 0 of the first scenes. `learner`: "
