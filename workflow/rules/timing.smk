@@ -4,7 +4,9 @@
 # the times compare) and one report job, so that a plot tweak reruns no compute. Its own target
 # (`make timing`), not part of `rule all`: the paper-scale study takes minutes, more than its budget.
 
-TIMING = config["timing"]
+TIMING = dict(config["timing"])
+if TIMING["learning_n"] is None:  # the two smallest sampled N: the learner's cheap end
+    TIMING["learning_n"] = sorted(NS)[:2]
 for _n in TIMING["learning_n"]:
     if _n not in NS:
         raise ValueError(f"timing.learning_n: {_n} is not one of sampling.n {NS} (its sample files are used)")

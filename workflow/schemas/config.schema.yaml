@@ -484,11 +484,11 @@ properties:
         default: [100, 200, 400, 800, 1600, 3200, 5000, 8000]
         description: "Sample counts of the SH timing (unrotated Fibonacci sets); the degrees are sh_study.table_degrees, the kernel, noise ratio and ridge those of sh_study."
       learning_n:
-        type: array
+        type: [array, "null"]
         minItems: 1
         items: {type: integer, minimum: 2}
-        default: [500, 1000]
-        description: "Sample counts of the learning timing; each must be one of sampling.n (its sample files are used)."
+        default: null
+        description: "Sample counts of the learning timing; each must be one of sampling.n (its sample files are used). null: the two smallest of sampling.n (500 and 1000 in config.yaml)."
       learning_scenes:
         type: integer
         minimum: 1
