@@ -417,6 +417,14 @@ PEAKS = {
     # float64 matrices (Q', its Cholesky and L D L^T factors)
     "stress": Peak(1973, 1107),
     "stress_report": Peak(141, 2),
+    # estimated: reads a few hundred small TSV files
+    "job_benchmarks": Peak(130, 5),
+    # timing_*: measured on their own target (`make timing`, the schema's defaults on config.yaml's scenes, 1 BLAS
+    # thread, loaded machine: mean load 66 %), not in the paper run; timing_sh's n = 8000 holds K, its factor and T
+    "timing_sh": Peak(1195, 168),
+    "timing_regression": Peak(368, 52),
+    "timing_learning": Peak(187, 41),
+    "timing_report": Peak(261, 11),
 }
 #: the sizes at which PEAKS were measured (config.yaml's), for ScaledPeak
 PEAK_SCALE = {
