@@ -200,33 +200,17 @@ def learn(evaluator: SharedEvaluator, criteria=CRITERIA, *, bounds=None, noise_r
     and store their records; ``meta["cache"]`` counts both.
     """
     criteria = tuple(criteria)
-    bad = [c for c in criteria if c not in CRITERIA]
-    if bad or not criteria:
-        raise ValueError(f"criteria must be a non-empty subset of {CRITERIA}, got {criteria}")
-    grid_criteria = [c for c in criteria if c in RMSE_CRITERIA]
-    if grid_criteria and not evaluator.data.has_rmse:
-        raise ValueError(f"criteria {grid_criteria} need datasets with eval_dirs/reference")
     name, param = evaluator.kernel_name, evaluator.param
-    lo, hi = bounds if bounds is not None else _kernels.DEFAULT_BOUNDS[name][param]
-    nlo, nhi = noise_ratio_bounds
-    for what, a, b in ((param, lo, hi), ("noise_ratio", nlo, nhi)):
-        if not (0 < a < b and np.isfinite(b)):
-            raise ValueError(f"bounds of {what} must satisfy 0 < low < high < inf, got ({a}, {b})")
-    g = (grid, grid) if np.isscalar(grid) else tuple(grid)
-    lv = dict(levels) if isinstance(levels, dict) else {c: levels for c in criteria}
-    if set(criteria) - set(lv):
-        raise ValueError(f"levels must be one integer or one per criterion of {criteria}, got {levels!r}")
-    top = max(int(lv[c]) for c in criteria)
-    lattice = Lattice((np.log(lo), np.log(nlo)), (np.log(hi), np.log(nhi)), g, top)
+    lattice, box, lv = _checked_lattice(evaluator, criteria, bounds, noise_ratio_bounds, grid, levels)
+    top = lattice.levels
     settings = {
         "criteria": list(criteria), "param": param, "mean": evaluator.mean,
-        "bounds": {param: [float(lo), float(hi)], "noise_ratio": [float(nlo), float(nhi)]},
-        "grid": [int(x) for x in g], "levels": {c: int(lv[c]) for c in criteria}, "ftol": ftol,
+        "bounds": box, "grid": [int(x) for x in lattice.grid], "levels": lv, "ftol": ftol,
         "flat_rtol": flat_rtol, "white_noise_nats": white_noise_nats, "max_rounds": int(max_rounds),
         "jump": bool(jump), "isolate": isolate, "polish": list(polish), "polish_atol": polish_atol,
     }
     options = dict(ftol=ftol, max_rounds=max_rounds, jump=jump, flat_rtol=flat_rtol, polish=polish,
-                   polish_atol=polish_atol, model_start=True, min_step={c: 2 ** (top - int(lv[c])) for c in criteria})
+                   polish_atol=polish_atol, model_start=True, min_step={c: 2 ** (top - lv[c]) for c in criteria})
     data, D = evaluator.data, evaluator.data.targets.shape[1]
     keys = cache.keys(evaluator, settings) if cache is not None else [None] * D
     reused, todo = _split_by_cache(cache, keys, data, criteria, isolate)
@@ -241,18 +225,52 @@ def learn(evaluator: SharedEvaluator, criteria=CRITERIA, *, bounds=None, noise_r
     for d in todo if cache is not None else ():
         cache.store(keys[d], data.labels[d], [new[c, d] for c in criteria])
     records = [reused[d][i] if d in reused else new[c, d] for i, c in enumerate(criteria) for d in range(D)]
-    meta = {
-        "kernel": name, "n": data.n, **settings,
-        "final_step_ln": {c: (lattice.unit * options["min_step"][c]).tolist() for c in criteria},
-        "datasets": D, "cache": {"enabled": cache is not None, "reused": len(reused), "searched": len(todo),
-                                 "searched_datasets": [[str(data.labels[d][0]), int(data.labels[d][1])] for d in todo]},
+    meta = {"kernel": name, "n": data.n, **settings,
+            "final_step_ln": {c: (lattice.unit * options["min_step"][c]).tolist() for c in criteria},
+            **_run_meta(data, ev, outcome, wall, todo, len(reused), cache is not None)}
+    return LearningResult(records=records, meta=meta, points=objectives.points)
+
+
+def _checked_lattice(evaluator, criteria, bounds, noise_ratio_bounds, grid, levels):
+    """The search lattice of :func:`learn` in ``(ln v, ln sn')``, its box and levels per criterion, checked.
+
+    Returns ``(lattice, box, levels)``: ``box`` ``{param: [low, high], "noise_ratio": [low, high]}``
+    and ``levels`` ``{criterion: int}``; the lattice nests ``max(levels)`` halvings.
+    """
+    bad = [c for c in criteria if c not in CRITERIA]
+    if bad or not criteria:
+        raise ValueError(f"criteria must be a non-empty subset of {CRITERIA}, got {criteria}")
+    grid_criteria = [c for c in criteria if c in RMSE_CRITERIA]
+    if grid_criteria and not evaluator.data.has_rmse:
+        raise ValueError(f"criteria {grid_criteria} need datasets with eval_dirs/reference")
+    param = evaluator.param
+    lo, hi = bounds if bounds is not None else _kernels.DEFAULT_BOUNDS[evaluator.kernel_name][param]
+    nlo, nhi = noise_ratio_bounds
+    for what, a, b in ((param, lo, hi), ("noise_ratio", nlo, nhi)):
+        if not (0 < a < b and np.isfinite(b)):
+            raise ValueError(f"bounds of {what} must satisfy 0 < low < high < inf, got ({a}, {b})")
+    g = (grid, grid) if np.isscalar(grid) else tuple(grid)
+    lv = dict(levels) if isinstance(levels, dict) else {c: levels for c in criteria}
+    if set(criteria) - set(lv):
+        raise ValueError(f"levels must be one integer or one per criterion of {criteria}, got {levels!r}")
+    lv = {c: int(lv[c]) for c in criteria}
+    lattice = Lattice((np.log(lo), np.log(nlo)), (np.log(hi), np.log(nhi)), g, max(lv.values()))
+    box = {param: [float(lo), float(hi)], "noise_ratio": [float(nlo), float(nhi)]}
+    return lattice, box, lv
+
+
+def _run_meta(data, ev, outcome, wall, todo, reused, cached) -> dict:
+    """What a :func:`learn` run cost and what it searched (``todo``: the searched datasets of ``data``)."""
+    return {
+        "datasets": data.targets.shape[1],
+        "cache": {"enabled": cached, "reused": reused, "searched": len(todo),
+                  "searched_datasets": [[str(data.labels[d][0]), int(data.labels[d][1])] for d in todo]},
         "unique_points": outcome.unique_points if outcome else 0, "factorizations": ev.factorizations,
         "rmse_passes": ev.rmse_passes, "rounds": outcome.rounds if outcome else 0, "seconds": wall,
         "seconds_by_step": dict(ev.seconds), "tridiagonal_forms": ev.tridiagonal_forms,
         "shift_factors": ev.shift_factors, "tridiagonal_fallbacks": ev.tridiagonal_fallbacks,
         "seconds_per_dataset": wall / len(todo) if todo else 0.0,
     }
-    return LearningResult(records=records, meta=meta, points=objectives.points)
 
 
 def _circles(data, isolate):
