@@ -25,6 +25,16 @@ CONDITIONS = config["conditions"]
 CONDITION_NAMES = [c["name"] for c in CONDITIONS["list"]]
 CONDITION_THREADS = 2  # cores of one condition's child run (its SH jobs use 2)
 DERIVED_CONDITIONS = derived_conditions(config)  # name -> (derived config, notes), validated (common.smk)
+
+
+def derived_condition_config(wildcards):
+    """The derived config of the job's condition (its rule parameter: a changed condition reruns it)."""
+    return DERIVED_CONDITIONS[wildcards.condition][0]
+
+
+def condition_directory(wildcards):
+    """The child workflow's directory of the job's condition."""
+    return condition_dir(wildcards.condition)
 CHILD_SNAKEFILE = os.path.join(workflow.basedir, "Snakefile")
 #: the code a child run executes: a change reruns every child, which then redoes only what changed
 WORKFLOW_CODE = sorted(
@@ -39,7 +49,7 @@ rule condition_config:
     output:
         condition_config_file("{condition}"),
     params:
-        config=lambda wc: DERIVED_CONDITIONS[wc.condition][0],
+        config=derived_condition_config,
     wildcard_constraints:
         condition="|".join(CONDITION_NAMES),
     log:
@@ -62,7 +72,7 @@ rule condition_claims:
     output:
         condition_claims_file("{condition}"),
     params:
-        directory=lambda wc: condition_dir(wc.condition),
+        directory=condition_directory,
     wildcard_constraints:
         condition="|".join(CONDITION_NAMES),
     log:
