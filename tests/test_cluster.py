@@ -9,7 +9,9 @@ these tests fail rather than skip.
 Each job costs seconds of submission and status polling, so the targets are a small set that
 still crosses every kind of rule boundary: two scenes -> their sample sets (one job per scene)
 -> one learn job (one kernel, one N, over all scenes) -> Table 2, plus the SH reference job
-(two threads, all scenes). The same targets run once through SLURM and once locally.
+(all scenes; given two threads here by ``--set-threads``, so that one job crosses the threads ->
+``--cpus-per-task`` boundary with more than one). The same targets run once through SLURM and
+once locally.
 """
 import json
 import shutil
@@ -29,6 +31,9 @@ pytestmark = pytest.mark.cluster
 
 TARGETS = ["reports/table2.md", "results/sh/reference/arch.npz"]
 EXPECTED_JOBS = {"scene": 2, "sample": 2, "learn": 1, "table2": 1, "sh_reference": 1}
+# The default target's rules take one thread each (common.smk, SCENES_ONLY_PRIORITY); one job
+# with two checks that SLURM allocates a multi-thread job's CPUs.
+TWO_THREADS = ["--set-threads", "sh_reference=2"]
 # The local cluster has no accounting database: job status from squeue (MinJobAge keeps finished
 # jobs visible), no account to guess. Status checks start after 2 s instead of 40; --retries 0 so
 # that a failing job fails the test; SLURM's job logs are kept for the checks below.
@@ -45,7 +50,7 @@ LOCAL_CLUSTER_ARGS = [
 def _snakemake(args, workdir, timeout=900):
     res = subprocess.run(
         [sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "Snakefile"), "--directory", str(workdir),
-         "--configfile", str(workdir / "cluster.yaml"), *args, *TARGETS],
+         "--configfile", str(workdir / "cluster.yaml"), *TWO_THREADS, *args, *TARGETS],
         cwd=ROOT, capture_output=True, text=True, timeout=timeout,
     )
     text = res.stdout + res.stderr
@@ -133,6 +138,7 @@ def test_slurm_allocated_each_jobs_declared_resources(slurm_run):
         assert info["MinMemoryNode"] == f"{job['mem_mb']}M", (job, info["MinMemoryNode"])
         assert _minutes(info["TimeLimit"]) == job["runtime"], (job, info["TimeLimit"])
         assert int(info["NumCPUs"]) == job["threads"], (job, info["NumCPUs"])
+    assert [j["threads"] for j in snakemake_jobs.jobs(text).values() if j["rule"] == "sh_reference"] == [2]
 
 
 # ---- the outputs of the two runs

@@ -98,7 +98,7 @@ def test_the_sh_study_jobs_start_before_the_learning_stage(tmp_path):
     learning = [j for j in jobs if j["rule"] in ("learn", "support_profile", "figure4_grid", "reconstruct")]
     assert len(early) == 2 and learning
     assert min(j["priority"] for j in early) > max(j["priority"] for j in learning) >= 4000
-    assert {j["rule"]: j["threads"] for j in jobs if j["rule"].startswith("sh_")}.get("sh_errors") == 1
+    assert [j["threads"] for j in early] == [1, 1]  # a 2-thread job would wait for both cores to be free
 
 
 @pytest.mark.parametrize(

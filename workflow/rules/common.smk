@@ -256,8 +256,9 @@ def learning_cache_dir(wildcards):
 
 #: Priority of the SH study's reference and search jobs, above every `largest_n_first`: they depend
 #: only on the scenes and take minutes, so they start first and overlap the learning stage on the
-#: other core instead of running alone after it (one thread each: on 2 cores they used 1.2-1.4 of
-#: the 2 threads they were given, benchmark cpu_time over wall).
+#: other core instead of running alone after it. One thread each: a 2-thread job waits until both
+#: cores are free at once, which on 2 cores busy with 1-thread learning jobs is at the end of the
+#: stage (and the SH jobs used 1.2-1.4 of the 2 threads they were given, benchmark cpu_time over wall).
 SCENES_ONLY_PRIORITY = 100_000
 
 

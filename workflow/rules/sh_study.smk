@@ -42,7 +42,7 @@ rule sh_reference:
     benchmark:
         "results/benchmarks/sh_reference/sh_reference.tsv"
     priority: SCENES_ONLY_PRIORITY
-    threads: 2
+    threads: 1
     resources:
         mem_mb=peak_mem_mb("sh_reference"),
         runtime=peak_runtime("sh_reference"),
