@@ -326,6 +326,17 @@ def derived_conditions(cfg):
     return {c["name"]: condition_config(cfg, c) for c in cfg["conditions"]["list"]}
 
 
+def derived_condition_config(wildcards):
+    """The derived config of the job's condition (DERIVED_CONDITIONS, conditions.smk; its rule
+    parameter, so that a changed condition reruns it)."""
+    return DERIVED_CONDITIONS[wildcards.condition][0]
+
+
+def condition_directory(wildcards):
+    """The child workflow's directory of the job's condition."""
+    return condition_dir(wildcards.condition)
+
+
 def condition_dir(name):
     """The working directory of condition ``name``'s child run."""
     return f"conditions/{name}"

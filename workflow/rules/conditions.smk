@@ -25,16 +25,6 @@ CONDITIONS = config["conditions"]
 CONDITION_NAMES = [c["name"] for c in CONDITIONS["list"]]
 CONDITION_THREADS = 2  # cores of one condition's child run (its SH jobs use 2)
 DERIVED_CONDITIONS = derived_conditions(config)  # name -> (derived config, notes), validated (common.smk)
-
-
-def derived_condition_config(wildcards):
-    """The derived config of the job's condition (its rule parameter: a changed condition reruns it)."""
-    return DERIVED_CONDITIONS[wildcards.condition][0]
-
-
-def condition_directory(wildcards):
-    """The child workflow's directory of the job's condition."""
-    return condition_dir(wildcards.condition)
 CHILD_SNAKEFILE = os.path.join(workflow.basedir, "Snakefile")
 #: the code a child run executes: a change reruns every child, which then redoes only what changed
 WORKFLOW_CODE = sorted(
