@@ -63,6 +63,7 @@ def _cluster_config():
     cfg = yaml.safe_load((ROOT / "config.smoke.yaml").read_text())
     cfg["scenes"] = {name: cfg["scenes"][name] for name in ("arch", "sun_sky")}
     cfg["sampling"]["n"] = [200]
+    cfg["timing"]["learning_n"] = None  # the smoke config's [100] is no longer sampled: the default, the sampled N
     cfg["learning"]["kernels"] = ["kgd"]
     return cfg
 
