@@ -37,6 +37,7 @@ import numpy as np
 
 from gpcore import kernels
 
+from .io import read_sh_reference
 from .sh_study import METHODS, STATUS, SHStudy, adaptive_search, geometric_lattice, rotation_angles
 
 __all__ = [
@@ -54,13 +55,7 @@ __all__ = [
 
 def load_references(paths: dict, scenes) -> np.ndarray:
     """``(M, S)`` reference coefficients, column ``s`` from ``paths[scenes[s]]``, which must name its scene."""
-    columns = []
-    for scene in scenes:
-        with np.load(paths[scene]) as z:
-            if str(z["scene"]) != scene:
-                raise ValueError(f"{paths[scene]}: holds the reference of scene {str(z['scene'])!r}, expected {scene!r}")
-            columns.append(z["coefficients"])
-    return np.stack(columns, axis=1)
+    return np.stack([read_sh_reference(paths[scene], scene) for scene in scenes], axis=1)
 
 
 def degrees_within(degrees, lmax: int) -> np.ndarray:

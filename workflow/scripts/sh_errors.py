@@ -9,24 +9,15 @@ from gpcore import kernels
 from gpcore.equirect import EquirectLookup
 from gpreport import sh_tables
 from gpstudy import sh_study
-from gpstudy.io import atomic_savez, atomic_write_json, provenance, script_logging
+from gpstudy.io import atomic_savez, atomic_write_json, provenance, read_sh_reference, script_logging
 
 log = script_logging(snakemake)
 threadpool_limits(snakemake.threads)  # BLAS and OpenMP (sphericart) threads = the rule's threads
 p, c = snakemake.params, snakemake.params.sh
 
 
-def reference_coefficients(scene):
-    """The reference SH coefficients of ``scene`` from its file, which must name that scene."""
-    path = p.references[scene]
-    with np.load(path) as z:
-        if str(z["scene"]) != scene:
-            raise ValueError(f"{path}: holds the reference of scene {str(z['scene'])!r}, expected {scene!r}")
-        return z["coefficients"]
-
-
 lookups = [EquirectLookup(read_values(p.scene_maps[s], value=p.value)) for s in p.scenes]
-refs = np.stack([reference_coefficients(s) for s in p.scenes], axis=1)  # columns follow p.scenes
+refs = np.stack([read_sh_reference(p.references[s], s) for s in p.scenes], axis=1)  # columns follow p.scenes
 study = sh_study.SHStudy(kernels.make(c["kernel"], **c["hyper"]), c["noise_ratio"], c["lmax"],
                          sh_study.rotation_angles(p.seed, c["rotations"]), lookups, refs, c["lsq_regularization"])
 res = sh_study.run_study(study, c["n_min"], c["n_max"], c["n_tolerance"], c["targets"],
