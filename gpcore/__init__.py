@@ -8,7 +8,8 @@ Modules are named for what they hold:
 - :mod:`gpcore.equirect`    equirect pixel grid, solid angles, bilinear lookup, luminance
 - :mod:`gpcore.kernels`     ks, kp0, kp1, kgd (eqs 2, 3, 4, 7) and the one kernel-matrix builder
 - :mod:`gpcore.spectral`    Legendre coefficients a_l (eqs 17-21) and their decay rate
-- :mod:`gpcore.linalg`      the one guarded Cholesky, and its shifted tridiagonal variant
+- :mod:`gpcore.linalg`      the one guarded Cholesky
+- :mod:`gpcore.shifted_band` one band reduction of K serving K + s I for many shifts
 - :mod:`gpcore.regression`  GP posterior mean/variance (eqs 9-14)
 - :mod:`gpcore.likelihood`  log likelihood (eq 15) and profiled likelihood (eq 25)
 - :mod:`gpcore.metrics`     RMSE, solid-angle-weighted RMSE, Er and E (eqs 39, 40)

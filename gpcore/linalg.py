@@ -1,17 +1,13 @@
-"""The one guarded Cholesky factorisation every GP solve goes through, and its shifted variant.
+"""The one guarded Cholesky factorisation every GP solve goes through.
 
 Pattern shared by GPy/GPyTorch: try the plain factorisation; on failure add a
 relative jitter ``eps * mean(diag(A))`` to the diagonal, escalating ×10 a few
 times; record what was done; raise a clear error when even the largest jitter
 fails. Nothing here returns NaN silently.
 
-:class:`ShiftedTridiagonal` serves the learners' rows of noise ratios: the
-matrices ``K + sn'^2 I`` of one kernel matrix ``K`` and many shifts. One
-Householder tridiagonalisation ``K = Q T Q^T`` (about four Choleskys) makes
-every shift an ``O(n)`` factorisation of ``T + sn'^2 I``; its factors offer the
-same half solves and log determinant as :class:`Factorization`. A shift whose
-tridiagonal factor is not positive definite raises :class:`CholeskyError`; the
-caller then takes the guarded Cholesky (and records it).
+:class:`gpcore.shifted_band.ShiftedBand` serves the learners' rows of noise
+ratios (one kernel matrix, many shifts) with the same factor interface; a
+shift it cannot factor falls back to :func:`guarded_cholesky`.
 """
 
 from __future__ import annotations
@@ -30,8 +26,6 @@ __all__ = [
     "Factorization",
     "guarded_cholesky",
     "JITTER_STEPS",
-    "ShiftedTridiagonal",
-    "TridiagonalFactorization",
 ]
 
 #: relative jitters tried in order after a failed plain factorisation
@@ -171,110 +165,3 @@ def guarded_cholesky(A: np.ndarray, *, context: str = "", start_jitter: float = 
         f"Cholesky failed even with relative jitter {JITTER_STEPS[-1]:g} "
         f"({where}; mean diagonal {scale:g})"
     )
-
-
-# reflectors per block of the compact-WY products in ShiftedTridiagonal
-_WY_BLOCK = 64
-
-
-class ShiftedTridiagonal:
-    """``K = Q T Q^T`` once (LAPACK ``dsytrd``), then ``K + shift I`` for any ``shift > 0`` in ``O(n)``.
-
-    ``T`` is tridiagonal and ``Q = H_1 ... H_{n-1}`` a product of Householder
-    reflectors, applied in blocks of :data:`_WY_BLOCK` as ``I - V W V^T``
-    (compact WY form, so every product is a matrix product).
-    ``K + shift I = Q (T + shift I) Q^T`` and :meth:`factor` gives the
-    ``L D L^T`` factor of ``T + shift I`` (LAPACK ``dpttrf``).
-    """
-
-    def __init__(self, K: np.ndarray, *, context: str = ""):
-        K = check_square_matrix(K, "matrix to tridiagonalise", context=context)
-        n = self.n = K.shape[0]
-        self.context = context or f"n={n}"
-        lwork = int(scipy.linalg.lapack.dsytrd_lwork(n, lower=1)[0])
-        c, self.d, self.e, tau, info = scipy.linalg.lapack.dsytrd(K, lower=1, lwork=max(lwork, 1))
-        if info != 0:
-            raise np.linalg.LinAlgError(f"dsytrd failed with info={info} ({self.context})")
-        self.scale = float(np.mean(self.d)) if n else 1.0
-        # reflector j acts on rows j+1..n-1: v_j = (1, c[j+2:, j]); blocks of them as (row0, V, W)
-        self._blocks = []
-        for j0 in range(0, max(n - 1, 0), _WY_BLOCK):
-            j1 = min(j0 + _WY_BLOCK, n - 1)
-            V = np.tril(c[j0 + 1 :, j0:j1], -1)
-            V[np.arange(j1 - j0), np.arange(j1 - j0)] = 1.0
-            W = np.zeros((j1 - j0, j1 - j0))  # H_j0 ... H_{j1-1} = I - V W V^T (LAPACK dlarft)
-            for k in range(j1 - j0):
-                W[k, k] = tau[j0 + k]
-                if k:
-                    W[:k, k] = -tau[j0 + k] * (W[:k, :k] @ (V[:, :k].T @ V[:, k]))
-            self._blocks.append((j0 + 1, V, W))
-
-    def apply_qt(self, B: np.ndarray) -> np.ndarray:
-        """``Q^T B`` for ``B`` of shape ``(n,)`` or ``(n, k)`` (a new array)."""
-        X = np.array(B, dtype=np.float64, ndmin=1)
-        Y = X.reshape(self.n, -1)
-        for r0, V, W in self._blocks:
-            Y[r0:] -= V @ (W.T @ (V.T @ Y[r0:]))
-        return X
-
-    def apply_q(self, B: np.ndarray) -> np.ndarray:
-        """``Q B`` for ``B`` of shape ``(n,)`` or ``(n, k)`` (a new array)."""
-        X = np.array(B, dtype=np.float64, ndmin=1)
-        Y = X.reshape(self.n, -1)
-        for r0, V, W in reversed(self._blocks):
-            Y[r0:] -= V @ (W @ (V.T @ Y[r0:]))
-        return X
-
-    def factor(self, shift: float) -> "TridiagonalFactorization":
-        """Factor of ``K + shift I``; :class:`CholeskyError` if ``T + shift I`` is not positive definite."""
-        shift = check_nonnegative(shift, "shift", context=self.context)
-        d, e, info = scipy.linalg.lapack.dpttrf(self.d + shift, self.e)
-        if info != 0 or not (np.isfinite(d).all() and np.all(d > 0.0)):
-            raise CholeskyError(f"tridiagonal factor not positive definite at shift {shift:g} ({self.context})")
-        ab = np.vstack([np.ones(self.n), np.append(e, 0.0)])
-        return TridiagonalFactorization(self, d, ab, FactorizationInfo(n=self.n, jitter=0.0, relative_jitter=0.0,
-                                                                      attempts=1))
-
-
-@dataclass(frozen=True)
-class TridiagonalFactorization:
-    """``K + shift I = S S^T`` with ``S = Q M D^{1/2}`` (``T + shift I = M D M^T``, ``M`` unit bidiagonal).
-
-    Same interface as :class:`Factorization`: ``S`` is not triangular, but
-    ``solve_upper(solve_lower(b)) = (K + shift I)^{-1} b`` and ``|S^{-1} b|^2``
-    is the quadratic form, which is all the likelihood and the predictor use.
-    """
-
-    form: ShiftedTridiagonal
-    d: np.ndarray
-    ab: np.ndarray  # (2, n): unit diagonal, sub-diagonal of M (LAPACK band storage)
-    info: FactorizationInfo
-
-    @property
-    def n(self) -> int:
-        return self.form.n
-
-    def _m_solve(self, Y, trans):
-        X, info = scipy.linalg.lapack.dtbtrs(self.ab, Y.reshape(self.n, -1), uplo="L", trans=trans, diag="U")
-        if info != 0:
-            raise np.linalg.LinAlgError(f"dtbtrs failed with info={info} ({self.form.context})")
-        return X.reshape(Y.shape)
-
-    def solve_lower(self, b: np.ndarray) -> np.ndarray:
-        """``S^{-1} b = D^{-1/2} M^{-1} Q^T b``."""
-        y = self._m_solve(self.form.apply_qt(b), "N")
-        return y / np.sqrt(self.d).reshape((-1,) + (1,) * (y.ndim - 1))
-
-    def solve_upper(self, b: np.ndarray) -> np.ndarray:
-        """``S^{-T} b = Q M^{-T} D^{-1/2} b``."""
-        b = np.asarray(b, dtype=np.float64)
-        y = b / np.sqrt(self.d).reshape((-1,) + (1,) * (b.ndim - 1))
-        return self.form.apply_q(self._m_solve(y, "T"))
-
-    def solve(self, b: np.ndarray) -> np.ndarray:
-        """``(K + shift I)^{-1} b``."""
-        return self.solve_upper(self.solve_lower(b))
-
-    def logdet(self) -> float:
-        """``ln |K + shift I| = sum ln d`` (``Q`` orthogonal, ``M`` unit triangular)."""
-        return float(np.sum(np.log(self.d)))

@@ -31,7 +31,8 @@ import numpy as np
 
 from gpcore import kernels as _kernels
 from gpcore.likelihood import profiled_log_likelihood_from_whitened
-from gpcore.linalg import CholeskyError, ShiftedTridiagonal, guarded_cholesky
+from gpcore.linalg import CholeskyError, guarded_cholesky
+from gpcore.shifted_band import ShiftedBand
 from gpcore.metrics import clamped_values, log_values, rmse_where_defined
 from gpcore.metrics import rmse as _rmse
 from gpcore.regression import check_mean, whitened_residuals
@@ -53,6 +54,15 @@ STEPS = ("kernel", "factor", "solves", "rmse")
 #: the RMSEs of a PointValues, all of the same prediction
 RMSE_FIELDS = ("rmse", "rmse_sa", "rmse_clamped", "rmse_log")
 
+#: from this sample count on, a band reduction costs under two Choleskys (matrix-matrix speed) and
+#: pays from 2 noise ratios at one ``v``; below it, about four (benchmarks/bench_shifted_band.py)
+_LARGE_N = 3000
+
+
+def default_band_min_points(n: int) -> int:
+    """Noise ratios at one ``v`` from which one band form is cheaper than one Cholesky per ratio, at ``n`` samples."""
+    return 2 if n >= _LARGE_N else 6
+
 
 # ------------------------------------------------------------------ evaluation
 @dataclass
@@ -64,7 +74,7 @@ class PointValues:
     solid-angle-weighted, clamped and log RMSE (:data:`RMSE_FIELDS`), or
     ``None`` when not asked; ``relative_jitter`` of the guarded Cholesky;
     ``seconds`` of wall time spent on the point, with an equal share of each
-    step it shared with other points (``K(v)``, the tridiagonal form, the RMSE
+    step it shared with other points (``K(v)``, the band form, the RMSE
     pass).
     """
 
@@ -130,29 +140,32 @@ class SharedEvaluator:
     cache_bytes : float
         Largest memory for the cached cross distances (``8 P n`` bytes per
         distinct rotation); beyond it they are recomputed block by block.
-    tridiagonal_min_points : int
-        A ``v`` asked at this many noise ratios or more in one call is
-        tridiagonalised once (:class:`gpcore.linalg.ShiftedTridiagonal`, the
-        work of about four Choleskys) and each noise ratio then costs ``O(n)``
-        plus the half solves; below it, one guarded Cholesky per point.
+    band_min_points : int or None
+        A ``v`` asked at this many noise ratios or more in one call is reduced
+        once to a band matrix (:class:`gpcore.shifted_band.ShiftedBand`) and
+        each noise ratio then costs a band Cholesky plus the half solves;
+        below it, one guarded Cholesky per point. ``None`` (the default) takes
+        :func:`default_band_min_points` of the sample count.
 
-    Counters: ``factorizations`` (guarded Choleskys), ``tridiagonal_forms``,
-    ``shift_factors`` (noise ratios factored from a tridiagonal form),
-    ``tridiagonal_fallbacks`` (... that needed the guarded Cholesky instead),
+    Counters: ``factorizations`` (guarded Choleskys), ``band_forms``,
+    ``shift_factors`` (noise ratios factored from a band form),
+    ``band_fallbacks`` (... that needed the guarded Cholesky instead),
     ``rmse_passes``; ``seconds`` holds the wall seconds per step of
-    :data:`STEPS`: kernel matrices, factorisations (Cholesky and tridiagonal),
+    :data:`STEPS`: kernel matrices, factorisations (Cholesky and band form),
     eq 25 and ``alpha`` solves, RMSE passes.
     """
 
-    def __init__(self, kernel: str, data: Datasets, mean="gls", cache_bytes=3e9, tridiagonal_min_points=6):
+    def __init__(self, kernel: str, data: Datasets, mean="gls", cache_bytes=3e9, band_min_points=None):
         self.param = _kernels.HYPER_NAMES[_kernels.check_kernel_name(kernel)]
         self.kernel_name, self.data, self.mean = kernel, data, check_mean(mean)
-        if int(tridiagonal_min_points) < 1:
-            raise ValueError(f"tridiagonal_min_points must be >= 1, got {tridiagonal_min_points!r}")
-        self.tridiagonal_min_points = int(tridiagonal_min_points)
+        if band_min_points is None:
+            band_min_points = default_band_min_points(data.n)
+        if isinstance(band_min_points, bool) or int(band_min_points) != band_min_points or band_min_points < 1:
+            raise ValueError(f"band_min_points must be an integer >= 1 or None, got {band_min_points!r}")
+        self.band_min_points = int(band_min_points)
         self.distances = chordal_distances(data.X)
-        self.factorizations = self.tridiagonal_forms = self.shift_factors = 0
-        self.tridiagonal_fallbacks = self.rmse_passes = 0
+        self.factorizations = self.band_forms = self.shift_factors = 0
+        self.band_fallbacks = self.rmse_passes = 0
         self._timer = _StepTimer(STEPS)
         self.seconds = self._timer.totals
         self._groups = []
@@ -208,14 +221,14 @@ class SharedEvaluator:
         kern, idx = self.kernel(v), list(noise_ratios)
         with self._timer("kernel", idx):
             K = self._lower_kernel_matrix(kern)
-        tri = None
-        if len(idx) >= self.tridiagonal_min_points:
+        form = None
+        if len(idx) >= self.band_min_points:
             with self._timer("factor", idx):
-                tri = ShiftedTridiagonal(K, context=f"kernel {kern!r}, n={len(K)}")
-            self.tridiagonal_forms += 1
+                form = ShiftedBand(K, context=f"kernel {kern!r}, n={len(K)}")
+            self.band_forms += 1
         alphas = {}
         for i, sn in noise_ratios.items():
-            out[i], alpha = self._point(K, tri, kern, v, sn, with_rmse, i)
+            out[i], alpha = self._point(K, form, kern, v, sn, with_rmse, i)
             if alpha is not None:
                 alphas[i] = alpha
         if alphas:
@@ -223,10 +236,10 @@ class SharedEvaluator:
                 self._rmse_pass(kern, alphas, out)
 
     def _lower_kernel_matrix(self, kern) -> np.ndarray:
-        """``K(v)``, lower triangle only (zeros above): the Cholesky and the tridiagonal form read nothing else."""
+        """``K(v)``, lower triangle only (zeros above): the Cholesky and the band reduction read nothing else."""
         return _kernels.kernel_matrix(kern, distances=self.distances, lower_only=True, block_elements=_KERNEL_BLOCK)
 
-    def _point(self, K, tri, kern, v, sn, with_rmse, i):
+    def _point(self, K, form, kern, v, sn, with_rmse, i):
         """``(PointValues, alpha)`` at ``(v, sn)``; ``alpha = (Q'^-1 (t - f_c), f_c)`` when ``with_rmse``.
 
         A failed factorisation gives ``ll = -inf`` (and ``rmse = inf``) and no ``alpha``.
@@ -234,7 +247,7 @@ class SharedEvaluator:
         D = self.data.targets.shape[1]
         try:
             with self._timer("factor", [i]):
-                fact = self._factor(K, tri, kern, sn)
+                fact = self._factor(K, form, kern, sn)
         except CholeskyError:
             failed = PointValues(v, sn, np.full(D, -np.inf), failed=True)
             if with_rmse:
@@ -247,19 +260,19 @@ class SharedEvaluator:
             alpha = (fact.solve_upper(w.z) * w.scale, w.mean_value) if with_rmse else None
         return PointValues(v, sn, ll, relative_jitter=fact.info.relative_jitter), alpha
 
-    def _factor(self, K, tri, kern, sn):
-        """Factor of ``K + sn^2 I``: from the tridiagonal form when there is one, else the guarded Cholesky.
+    def _factor(self, K, form, kern, sn):
+        """Factor of ``K + sn^2 I``: from the band form when there is one, else the guarded Cholesky.
 
-        A shift the tridiagonal factor rejects falls back to the guarded
-        Cholesky (counted in ``tridiagonal_fallbacks``).
+        A shift the band factor rejects falls back to the guarded Cholesky
+        (counted in ``band_fallbacks``).
         """
-        if tri is not None:
+        if form is not None:
             try:
-                fact = tri.factor(sn * sn)
+                fact = form.factor(sn * sn)
                 self.shift_factors += 1
                 return fact
             except CholeskyError:
-                self.tridiagonal_fallbacks += 1
+                self.band_fallbacks += 1
         fact = guarded_cholesky(K, shift=sn * sn, context=f"kernel {kern!r}, noise_ratio={sn:g}, n={len(K)}")
         self.factorizations += 1
         return fact

@@ -216,7 +216,7 @@ def learn(evaluator: SharedEvaluator, criteria=CRITERIA, *, bounds=None, noise_r
     reused, todo = _split_by_cache(cache, keys, data, criteria, isolate)
     # the searched datasets only: the solves and RMSE passes scale with the columns evaluated
     ev = evaluator if len(todo) in (0, D) else SharedEvaluator(
-        name, data.subset(todo), mean=evaluator.mean, tridiagonal_min_points=evaluator.tridiagonal_min_points)
+        name, data.subset(todo), mean=evaluator.mean, band_min_points=evaluator.band_min_points)
     objectives = LatticeObjectives(ev, lattice)
     options["circles"] = _circles(ev.data, isolate)
     found, outcome, wall = _search(ev, objectives, lattice, criteria, range(len(todo)), options,
@@ -267,8 +267,8 @@ def _run_meta(data, ev, outcome, wall, todo, reused, cached) -> dict:
                   "searched_datasets": [[str(data.labels[d][0]), int(data.labels[d][1])] for d in todo]},
         "unique_points": outcome.unique_points if outcome else 0, "factorizations": ev.factorizations,
         "rmse_passes": ev.rmse_passes, "rounds": outcome.rounds if outcome else 0, "seconds": wall,
-        "seconds_by_step": dict(ev.seconds), "tridiagonal_forms": ev.tridiagonal_forms,
-        "shift_factors": ev.shift_factors, "tridiagonal_fallbacks": ev.tridiagonal_fallbacks,
+        "seconds_by_step": dict(ev.seconds), "band_forms": ev.band_forms,
+        "shift_factors": ev.shift_factors, "band_fallbacks": ev.band_fallbacks,
         "seconds_per_dataset": wall / len(todo) if todo else 0.0,
     }
 

@@ -65,7 +65,7 @@ from .io import atomic_write_json
 __all__ = ["SEARCH_VERSION", "LearningCache", "dataset_keys"]
 
 #: version of the search and its records; part of every key (bump it when a record would change)
-SEARCH_VERSION = 1
+SEARCH_VERSION = 2
 
 _log = logging.getLogger(__name__)
 
@@ -86,7 +86,7 @@ def dataset_keys(evaluator, settings: dict, context: dict | None = None) -> list
     """
     data = evaluator.data
     head = {"version": SEARCH_VERSION, "kernel": evaluator.kernel_name, "n": data.n, "mean": evaluator.mean,
-            "tridiagonal_min_points": evaluator.tridiagonal_min_points, "settings": settings,
+            "band_min_points": evaluator.band_min_points, "settings": settings,
             "context": context or {}}
     common = hashlib.sha256(json.dumps(head, sort_keys=True, default=str).encode())
     _feed(common, data.X)

@@ -51,3 +51,17 @@ def test_bench_learning_cache_runs_and_reuses_every_unchanged_dataset_bit_for_bi
         assert "reused 7, searched 1," in ln and "others bit-for-bit: True" in ln, ln
     assert re.search(r"ninth scene added -- incremental \d+ points .* \(reused 8\), full 9 scenes \d+ points "
                      r".*: ratio [\d.]+ points, [\d.]+ time", res.stdout), res.stdout
+
+
+def test_bench_shifted_band_runs_and_its_band_form_matches_the_cholesky():
+    res = subprocess.run(
+        [sys.executable, str(ROOT / "benchmarks/bench_shifted_band.py"), "--n", "200", "--bandwidths", "8", "32",
+         "--reps", "1"],
+        capture_output=True, text=True, timeout=600, cwd=ROOT)
+    assert res.returncode == 0, res.stderr[-3000:]
+    assert re.search(r"n=200: dpotrf [\d.]+ s \(1\.00\); dsytrd [\d.]+ s \([\d.]+\)", res.stdout), res.stdout
+    rows = re.findall(r"sy2sb kd=(\d+): .* rel\. error ln\|K\+sI\| ([\d.e+-]+), quadratic forms ([\d.e+-]+)",
+                      res.stdout)
+    assert [int(kd) for kd, _, _ in rows] == [8, 32], res.stdout
+    for _, ld, q in rows:  # an orthogonal reduction: the Cholesky's values to rounding
+        assert float(ld) < 1e-10 and float(q) < 1e-8, res.stdout

@@ -381,29 +381,40 @@ def test_smoke_workflow_produces_every_learning_output(tmp_path):
     assert "kgd/N100.json: record 3" in log and "'noise_ratio' must be a finite number" in log
 
 
-def test_tridiagonal_rows_equal_one_cholesky_per_point(monkeypatch):
+def test_band_form_rows_equal_one_cholesky_per_point(monkeypatch):
     data, _ = _datasets()
     pts = [(0.7, s) for s in (1e-3, 0.01, 0.1, 0.5, 1.0, 2.0)]
-    chol = SharedEvaluator("kp1", data, tridiagonal_min_points=100)
-    tri = SharedEvaluator("kp1", data, tridiagonal_min_points=6)
-    a, b = chol.evaluate(pts, [True] * 6), tri.evaluate(pts, [True] * 6)
-    assert (chol.factorizations, chol.tridiagonal_forms) == (6, 0)
-    assert (tri.factorizations, tri.tridiagonal_forms, tri.shift_factors) == (0, 1, 6)
+    chol = SharedEvaluator("kp1", data, band_min_points=100)
+    band = SharedEvaluator("kp1", data, band_min_points=6)
+    a, b = chol.evaluate(pts, [True] * 6), band.evaluate(pts, [True] * 6)
+    assert (chol.factorizations, chol.band_forms) == (6, 0)
+    assert (band.factorizations, band.band_forms, band.shift_factors) == (0, 1, 6)
     for p, q in zip(a, b):
         np.testing.assert_allclose(q.ll, p.ll, rtol=1e-11)
         np.testing.assert_allclose(q.rmse, p.rmse, rtol=1e-9)
         np.testing.assert_allclose(q.rmse_sa, p.rmse_sa, rtol=1e-9)
-    # a shift the tridiagonal factor rejects is factored by the guarded Cholesky, and counted
-    from gpcore import linalg
+    # a shift the band factor rejects is factored by the guarded Cholesky, and counted
+    from gpcore import linalg, shifted_band
 
     def refuse(self, shift):
         raise linalg.CholeskyError("refused")
 
-    monkeypatch.setattr(linalg.ShiftedTridiagonal, "factor", refuse)
-    fb = SharedEvaluator("kp1", data, tridiagonal_min_points=6)
+    monkeypatch.setattr(shifted_band.ShiftedBand, "factor", refuse)
+    fb = SharedEvaluator("kp1", data, band_min_points=6)
     c = fb.evaluate(pts, [False] * 6)
-    assert (fb.tridiagonal_fallbacks, fb.factorizations) == (6, 6)
+    assert (fb.band_fallbacks, fb.factorizations) == (6, 6)
     np.testing.assert_allclose([p.ll for p in c], [p.ll for p in a], rtol=1e-12)
+
+
+def test_band_min_points_follows_n_and_rejects_bad_values():
+    from gpstudy.evaluator import default_band_min_points
+
+    data, _ = _datasets()
+    assert SharedEvaluator("kp1", data).band_min_points == default_band_min_points(data.n)
+    assert default_band_min_points(4000) < default_band_min_points(1000)
+    for bad in (0, 2.5, True, "3"):
+        with pytest.raises((ValueError, TypeError), match="band_min_points"):
+            SharedEvaluator("kp1", data, band_min_points=bad)
 
 
 def test_figure4_axes_hold_both_optima_inside_the_bounds():

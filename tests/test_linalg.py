@@ -50,51 +50,6 @@ def test_input_is_not_modified():
     np.testing.assert_array_equal(A, B)
 
 
-# ------------------------------------------------------------------ shifted tridiagonal form
-@pytest.mark.parametrize("name,value", [("ks", 0.1), ("kp0", 0.8), ("kp1", 0.4), ("kgd", 1.6)])
-def test_shifted_tridiagonal_factors_equal_the_guarded_cholesky(name, value):
-    n = 300  # > 4 blocks of reflectors
-    K = kernels.make(name, **{kernels.HYPER_NAMES[name]: value}).gram(sphere.fibonacci_sphere(n))
-    form = linalg.ShiftedTridiagonal(K)
-    B = np.random.default_rng(3).normal(size=(n, 4))
-    for sn in (1e-3, 0.1, 2.0):
-        chol = linalg.guarded_cholesky(K + sn * sn * np.eye(n))
-        tri = form.factor(sn * sn)
-        assert tri.n == n and not tri.info.jittered
-        assert tri.logdet() == pytest.approx(chol.logdet(), rel=1e-12, abs=1e-9)
-        x = chol.solve(B)
-        np.testing.assert_allclose(tri.solve(B), x, rtol=0, atol=1e-9 * np.abs(x).max())
-        np.testing.assert_allclose(tri.solve(B[:, 0]), x[:, 0], rtol=0, atol=1e-9 * np.abs(x).max())
-        # quadratic forms through the half solves, and the two halves compose to the inverse
-        np.testing.assert_allclose((tri.solve_lower(B) ** 2).sum(0), (chol.solve_lower(B) ** 2).sum(0), rtol=1e-10)
-        np.testing.assert_allclose(tri.solve_upper(tri.solve_lower(B)), x, rtol=0, atol=1e-9 * np.abs(x).max())
-
-
-def test_shifted_tridiagonal_q_is_orthogonal_and_reproduces_k():
-    n = 150
-    K = kernels.make("kp1", ls=0.7).gram(sphere.fibonacci_sphere(n))
-    form = linalg.ShiftedTridiagonal(K)
-    Q = form.apply_q(np.eye(n))
-    np.testing.assert_allclose(Q.T @ Q, np.eye(n), atol=1e-13)
-    np.testing.assert_allclose(form.apply_qt(np.eye(n)), Q.T, atol=1e-14)
-    T = np.diag(form.d) + np.diag(form.e, -1) + np.diag(form.e, 1)
-    np.testing.assert_allclose(Q @ T @ Q.T, K, atol=1e-12)
-
-
-def test_shifted_tridiagonal_rejects_bad_input_and_indefinite_shifts():
-    A = np.diag([1.0, 2.0, -1.0])
-    form = linalg.ShiftedTridiagonal(A, context="toy")
-    with pytest.raises(linalg.CholeskyError, match="not positive definite at shift 0.5 \\(toy\\)"):
-        form.factor(0.5)
-    assert form.factor(1.5).logdet() == pytest.approx(np.log(2.5 * 3.5 * 0.5))
-    with pytest.raises(ValueError, match="shift"):
-        form.factor(-1.0)
-    with pytest.raises(ValueError, match="non-finite"):
-        linalg.ShiftedTridiagonal(np.array([[1.0, np.nan], [np.nan, 1.0]]))
-    with pytest.raises(ValueError, match="square"):
-        linalg.ShiftedTridiagonal(np.ones((2, 3)))
-
-
 def test_shift_argument_equals_adding_it_to_the_diagonal():
     A = kernels.make("ks", ls=0.4).gram(sphere.fibonacci_sphere(120))
     f = linalg.guarded_cholesky(A, shift=0.01)

@@ -219,8 +219,8 @@ properties:
           Shared lattice pattern search in (ln hyperparameter, ln noise ratio): a coarse grid of
           `grid` points per axis (bounds included), then compass polls with the step halved
           `levels` times; final step = ln(high/low) / ((grid - 1) 2^levels) per axis.
-          A dense coarse grid is cheap (each of its hyperparameter values is one tridiagonal
-          form serving all its noise ratios) and samples the rough kp0/kp1 surfaces more
+          A dense coarse grid is cheap (each of its hyperparameter values is one band
+          reduction serving all its noise ratios) and samples the rough kp0/kp1 surfaces more
           finely before the local refinement starts. MLE searches need the fine final step (ln(200)/32 = 0.083
           for ls, with the model polish of gpcore.search on top): the likelihood's curvature grows with N, and
           at N = 4000 one step of 0.17 costs up to 1 nat.
