@@ -129,26 +129,38 @@ class Kernel:
         arithmetic on subnormals is slow.
         """
         r = np.asarray(r, dtype=np.float64)
+        scalar, r = r.ndim == 0, np.atleast_1d(r)
         v = self.value
+        # every step writes into one new array (the formulas' operations, in their order)
+        out = np.divide(r, v)
         if self.name == "ks":
-            q = 0.5 * (r / v) ** 2
+            np.square(out, out=out)
+            out *= 0.5
             # exp's slow path for underflowing arguments is avoided: far values are 0
-            out = np.asarray(np.exp(-np.minimum(q, _KS_MAX_EXPONENT)))
-            return _flush(out, out < _TINY)
-        if self.name == "kp0":
-            u = np.maximum(0.0, 1.0 - r / v)
-            out = u * u
-        elif self.name == "kp1":
-            q = r / v
-            u = np.maximum(0.0, 1.0 - q)
-            u2 = u * u
-            # (1-q)^4 (4q+1) <= 1 exactly; rounding can exceed 1 by an ulp near q = 0
-            out = np.minimum(u2 * u2 * (4.0 * q + 1.0), 1.0)
+            np.minimum(out, _KS_MAX_EXPONENT, out=out)
+            np.negative(out, out=out)
+            np.exp(out, out=out)
+        elif self.name in ("kp0", "kp1"):
+            u = np.subtract(1.0, out)
+            np.maximum(0.0, u, out=u)
+            np.multiply(u, u, out=u)
+            if self.name == "kp1":
+                # (1-q)^4 (4q+1) <= 1 exactly; rounding can exceed 1 by an ulp near q = 0
+                np.multiply(u, u, out=u)
+                out *= 4.0
+                out += 1.0
+                np.multiply(u, out, out=u)
+                np.minimum(u, 1.0, out=u)
+            out = u
         else:
             # kgd: 1 - sg (r/2)^(2 sg - 2); the exponent is in (0, 2), so r = 0 gives 1
-            out = 1.0 - v * np.power(0.5 * r, 2.0 * v - 2.0)
-        out = np.asarray(out)
-        return _flush(out, np.abs(out) < _TINY)
+            np.multiply(r, 0.5, out=out)
+            np.power(out, 2.0 * v - 2.0, out=out)
+            out *= v
+            np.subtract(1.0, out, out=out)
+        # ks, kp0 and kp1 are >= 0, so only kgd needs |k| for the flush
+        out[(np.abs(out) if self.name == "kgd" else out) < _TINY] = 0.0
+        return out.reshape(()) if scalar else out
 
     def of_cosine(self, z) -> np.ndarray:
         """``k_z(z) = k(sqrt(2 - 2 z))``: the kernel as a function of ``x . y`` (eq 18)."""
@@ -171,14 +183,6 @@ class Kernel:
 
     def __repr__(self) -> str:
         return f"{self.name}({self.param}={self.value:g})"
-
-
-def _flush(out: np.ndarray, mask: np.ndarray) -> np.ndarray:
-    """``out`` with the entries under ``mask`` set to 0 (in place for arrays)."""
-    if out.ndim == 0:
-        return np.asarray(0.0) if mask else out
-    out[mask] = 0.0
-    return out
 
 
 def make(name: str, bounds: dict | None = None, **hyper) -> Kernel:

@@ -135,8 +135,9 @@ def chordal_distances(X, Y=None) -> np.ndarray:
     np.multiply(g, -2.0, out=g)
     g += 2.0
     np.maximum(g, 0.0, out=g)
-    i, j = np.nonzero(g < _EXACT_R2)
-    if i.size:
+    near = np.flatnonzero(g < _EXACT_R2)  # g is C-ordered (a new matrix product)
+    if near.size:
+        i, j = np.divmod(near, g.shape[1])
         d = X[i] - Y[j]
-        g[i, j] = np.einsum("ij,ij->i", d, d)
+        g.flat[near] = np.einsum("ij,ij->i", d, d)
     return np.sqrt(g, out=g)
