@@ -37,6 +37,7 @@ __all__ = [
     "transform_matrix",
     "gp_sh_coefficients",
     "coefficients_from_fit",
+    "coefficients_from_weights",
     "mean_coefficients",
     "g_diagonal",
 ]
@@ -101,11 +102,21 @@ def coefficients_from_fit(gp: GaussianProcess, lmax, directions=None, *, rotatio
         raise ValueError(f"directions must have shape {gp.X.shape} (one per sample), got {dirs.shape}")
     if rotation is not None:
         dirs = dirs @ check_rotation(rotation, "rotation").T
-    g = g_diagonal(gp.kernel, lmax, coefficients)
-    alpha = gp.alpha.reshape(len(dirs), -1)
-    out = mean_coefficients(np.atleast_1d(gp.mean_value), lmax)
-    out += g[:, None] * (sh.real_sh(lmax, dirs).T @ alpha)
-    return out[:, 0] if np.ndim(gp.mean_value) == 0 else out
+    return coefficients_from_weights(gp.kernel, dirs, gp.alpha, gp.mean_value, lmax, coefficients=coefficients)
+
+
+def coefficients_from_weights(kernel, dirs, alpha, mean_value, lmax, *, coefficients=None):
+    """``c* = c_bar + G B alpha`` (eq 35) from the weights ``alpha = Q'^-1 (t - f_c)`` and ``f_c``.
+
+    ``alpha`` is ``(n,)`` with a scalar ``mean_value`` (returns ``(M,)``) or
+    ``(n, k)`` with ``(k,)`` means (returns ``(M, k)``); ``dirs`` are the ``n``
+    directions.
+    """
+    B = sh.real_sh(lmax, dirs)
+    g = g_diagonal(kernel, lmax, coefficients)
+    out = mean_coefficients(np.atleast_1d(mean_value), lmax)
+    out += g[:, None] * (B.T @ np.asarray(alpha).reshape(len(B), -1))
+    return out[:, 0] if np.ndim(mean_value) == 0 else out
 
 
 def gp_sh_coefficients(kernel, noise_ratio, X, t, lmax, mean="sample", *, coefficients=None):

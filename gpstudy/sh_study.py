@@ -7,8 +7,10 @@ itself up to a rotation of the coefficients, everything is estimated in the
 frame of ``X`` and compared with the reference turned by ``-phi_r``
 (:func:`gpcore.sh_rotation.rotate_z`), so per ``n``:
 
-- one basis ``B = real_sh(lmax, X)`` and one guarded Cholesky of
-  ``K + sn'^2 I`` serve all scenes x rotations as columns (eqs 34-38);
+- one basis ``B = real_sh(lmax, X)`` and one factorisation of
+  ``K + sn'^2 I`` serve all scenes x rotations as columns (eqs 34-38), in
+  the two blocks of the set's half-turn symmetry
+  (:class:`gpcore.half_turn.HalfTurnSolver`);
 - the coefficients up to ``lmax`` hold every smaller ``L`` as a prefix, so
   ``Er(L)`` (eq 39) for all ``L`` comes from prefix sums
   (:func:`gpcore.metrics.error_ratio_curves`); the ridge fit has its own nested form
@@ -48,10 +50,11 @@ import numpy as np
 
 from gpcore import sh, sh_rotation, spectral
 from gpcore.band_limit import coefficient_band_limit
+from gpcore.half_turn import HalfTurnSolver
 from gpcore.kernels import Kernel
 from gpcore.metrics import prefix_sums
 from gpcore.regression import GaussianProcess
-from gpcore.sh_gp import coefficients_from_fit
+from gpcore.sh_gp import coefficients_from_fit, coefficients_from_weights
 from gpcore.sh_lsq import nested_lsq_errors
 from gpcore.sh_rotation import rotate_z
 from gpcore.sphere import fibonacci_sphere, random_rotation, rotation_about_z
@@ -259,7 +262,7 @@ class SHStudy:
     def evaluate_rotations(self, n: int, methods=METHODS) -> np.ndarray:
         """``Er`` of every rotation, ``(len(methods), S, R, lmax)`` for ``L = 1 .. lmax``.
 
-        GP: one guarded Cholesky for all columns, ``c* = c_bar + G B alpha``;
+        GP: one solve for all columns, ``c* = c_bar + G B alpha``;
         IPI: ``(4 pi / n) B^T t``; both compared by prefix sums. LSQ: the
         nested ridge fits of :func:`gpcore.sh_lsq.nested_lsq_errors`. The
         reference norm is rotation invariant, so ``Er`` of rotation ``r`` is
@@ -271,10 +274,7 @@ class SHStudy:
         for m in methods:
             t0 = time.perf_counter()
             if m == "gp":
-                gp = GaussianProcess(self.kernel, self.noise_ratio, mean="sample").fit(X, t)
-                self.jitter[n] = gp.factorization_info.relative_jitter
-                c = coefficients_from_fit(gp, self.lmax, coefficients=self._a)
-                sq.append(prefix_sums((c - self._refs) ** 2, self.lmax))
+                sq.append(prefix_sums((self._gp_coefficients(n, X, t) - self._refs) ** 2, self.lmax))
             elif m == "ipi":
                 sq.append(prefix_sums((sh.ipi_coefficients(X, t, self.lmax) - self._refs) ** 2, self.lmax))
             elif m == "lsq":
@@ -284,6 +284,23 @@ class SHStudy:
             self.timings.append((n, m, time.perf_counter() - t0))
         er = np.stack([q.reshape(self.lmax + 1, S, R) for q in sq]) / self._norm[:, :, None]  # (m, L+1, S, R)
         return np.moveaxis(er, 1, 3)[..., 1:]
+
+    def _gp_coefficients(self, n: int, X, t) -> np.ndarray:
+        """``c* = c_bar + G B alpha`` of every column (eq 35), ``alpha = Q'^-1 (t - f_c)``, ``f_c`` the sample mean.
+
+        ``X`` is a Fibonacci set, so ``Q'`` is solved in its two half-turn
+        blocks (:class:`gpcore.half_turn.HalfTurnSolver`); should a block need
+        jitter, ``Q'`` itself is factorised (:class:`gpcore.regression.GaussianProcess`)
+        and its jitter recorded.
+        """
+        solver = HalfTurnSolver(self.kernel, self.noise_ratio, X)
+        if solver.jittered:
+            gp = GaussianProcess(self.kernel, self.noise_ratio, mean="sample").fit(X, t)
+            self.jitter[n] = gp.factorization_info.relative_jitter
+            return coefficients_from_fit(gp, self.lmax, coefficients=self._a)
+        self.jitter[n] = 0.0
+        fc = t.mean(axis=0)
+        return coefficients_from_weights(self.kernel, X, solver.solve(t - fc), fc, self.lmax, coefficients=self._a)
 
     def evaluate(self, n: int, methods=METHODS) -> np.ndarray:
         """``Er`` averaged over rotations, ``(len(methods), S, lmax)``: :meth:`evaluate_rotations` averaged."""
