@@ -35,9 +35,10 @@ from ._checks import check_kernel, check_nonnegative, check_unit_vectors
 from .kernels import kernel_matrix
 from .linalg import guarded_cholesky
 from .regression import covariance_matrix
+from .sh import degree_of_index
 from .sphere import GOLDEN_RATIO, rotation_about_z
 
-__all__ = ["half_turn", "HalfTurnSolver"]
+__all__ = ["half_turn", "axis_azimuth", "parity", "HalfTurnSolver"]
 
 #: largest distance |x_p(i) - H x_i| accepted as the half-turn symmetry of a set
 SYMMETRY_TOLERANCE = 1e-9
@@ -45,15 +46,34 @@ SYMMETRY_TOLERANCE = 1e-9
 _ROOT2 = float(np.sqrt(2.0))
 
 
+def axis_azimuth(n: int) -> float:
+    """Azimuth ``beta = pi frac((n - 1) / Phi)`` of the half-turn axis of ``fibonacci_sphere(n)``."""
+    return float(np.pi * np.mod((int(n) - 1) / GOLDEN_RATIO, 1.0))
+
+
 def half_turn(n: int) -> np.ndarray:
     """The rotation ``H`` (``(3, 3)``) mapping point ``i`` of ``fibonacci_sphere(n)`` to point ``n - 1 - i``.
 
-    The half turn about the horizontal axis at azimuth ``beta = pi frac((n - 1) / Phi)``:
+    The half turn about the horizontal axis at azimuth ``beta`` (:func:`axis_azimuth`):
     ``H = R_z(beta) diag(1, -1, -1) R_z(-beta)``.
     """
-    beta = np.pi * np.mod((int(n) - 1) / GOLDEN_RATIO, 1.0)
-    Rz = rotation_about_z(beta)
+    Rz = rotation_about_z(axis_azimuth(n))
     return Rz @ np.diag([1.0, -1.0, -1.0]) @ Rz.T
+
+
+def parity(lmax: int) -> np.ndarray:
+    """Sign ``s_lm`` of each real SH under the half turn about +x: ``Y_lm(x, -y, -z) = s_lm Y_lm(x, y, z)``.
+
+    ``(theta, phi) -> (pi - theta, -phi)`` gives ``P_l^m(-z) = (-1)^(l+m) P_l^m(z)``
+    and ``sin(-m phi) = -sin(m phi)``: ``s_lm = (-1)^(l+|m|)`` for ``m >= 0`` and
+    ``-(-1)^(l+|m|)`` for ``m < 0``; shape ``((lmax + 1)^2,)``, index ``l^2 + l + m``.
+    In the frame turned by ``-beta`` about z the half turn of a Fibonacci set is
+    this one, so the normal matrix of a least-squares fit (:mod:`gpcore.sh_lsq`)
+    has no block between the two signs beyond the set's rounding.
+    """
+    l = degree_of_index(lmax)
+    m = np.arange(len(l)) - l * l - l
+    return np.where(m >= 0, 1, -1) * (-1) ** (l + np.abs(m))
 
 
 class HalfTurnSolver:

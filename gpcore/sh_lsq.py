@@ -22,7 +22,10 @@ block of ``A = A_lmax``, so with ``A = C C^T`` (lower ``C``) and ``S = C^-1``
     c_L = S_L^T y_L = c_{L-1} + S[band_L, :M_L]^T y[band_L]
 
 (``c_{L-1}`` padded with zeros), ``O(M_L (2L+1))`` per degree and data column
-(:func:`nested_lsq_errors`).
+(:func:`nested_lsq_errors`). Where a symmetry of the sample set makes ``A``
+block diagonal over classes of coefficients (each class holding whole
+degrees' worth of its members in degree order), each block is factorised on
+its own, the same way, and the classes' squared errors add.
 """
 
 from __future__ import annotations
@@ -58,20 +61,20 @@ def normal_matrix(B, weights, regularization) -> np.ndarray:
 def _normal_factor(X, lmax, lam, w):
     """Basis ``B`` at ``X`` and the guarded Cholesky factor ``C`` of ``A = B^T W B + lam I``."""
     B = sh.real_sh(lmax, X)
-    fact = guarded_cholesky(
-        normal_matrix(B, w, lam), context=f"least-squares SH normal matrix, lmax={lmax}, lam={lam:g}, n={len(X)}"
-    )
-    return B, fact
+    return B, _factor(normal_matrix(B, w, lam), f"lmax={lmax}, lam={lam:g}, n={len(X)}")
 
 
-def _inverse_factor(X, lmax, lam, w):
-    """Basis ``B`` and the inverse Cholesky factor ``S = C^-1`` of ``A`` (lower triangular)."""
-    B, fact = _normal_factor(X, lmax, lam, w)
+def _factor(A, where):
+    return guarded_cholesky(A, context=f"least-squares SH normal matrix, {where}")
+
+
+def _inverse(fact, where) -> np.ndarray:
+    """The inverse Cholesky factor ``S = C^-1`` (lower triangular) of a factorisation ``C C^T``."""
     # fact.L has a zero upper triangle, which dtrtri leaves alone
     S, info = scipy.linalg.lapack.dtrtri(fact.L, lower=1, overwrite_c=1)
     if info != 0:
-        raise np.linalg.LinAlgError(f"triangular inverse failed (info={info}), lmax={lmax}, n={len(X)}")
-    return B, S
+        raise np.linalg.LinAlgError(f"triangular inverse failed (info={info}), {where}")
+    return S
 
 
 def lsq_coefficients(dirs, values, lmax, regularization, weights=None) -> np.ndarray:
@@ -86,7 +89,7 @@ def lsq_coefficients(dirs, values, lmax, regularization, weights=None) -> np.nda
     return fact.solve(rhs)
 
 
-def nested_lsq_errors(dirs, values, lmax, regularization, reference, weights=None) -> np.ndarray:
+def nested_lsq_errors(dirs, values, lmax, regularization, reference, weights=None, classes=None) -> np.ndarray:
     """Squared errors ``|c_L - r_L|^2`` of the degree-``L`` fit for every ``L = 0 .. lmax``.
 
     ``reference`` holds the coefficients ``r`` to compare with, shape
@@ -94,6 +97,13 @@ def nested_lsq_errors(dirs, values, lmax, regularization, reference, weights=Non
     column of ``values``); only its first ``(L + 1)^2`` entries enter degree
     ``L``. One factorisation serves every degree (module docstring). Returns
     ``(lmax + 1,)`` or ``(lmax + 1, k)``.
+
+    ``classes`` (optional, one label per coefficient) declares coefficients of
+    different labels uncoupled: the blocks of ``A`` between them are taken as
+    zero, so each label's block is factorised on its own and the errors add.
+    That holds when the sample set has a symmetry under which each label is an
+    eigenspace of the basis, e.g. :func:`gpcore.half_turn.parity` in a
+    Fibonacci set's axis frame, where the dropped blocks are rounding-sized.
     """
     X, t, lmax, lam, w = _check_inputs(dirs, values, lmax, regularization, weights)
     one = t.ndim == 1
@@ -104,14 +114,34 @@ def nested_lsq_errors(dirs, values, lmax, regularization, reference, weights=Non
         raise ValueError(f"reference must have shape ({M},) or ({M}, {t2.shape[1]}), got {r.shape}")
     if not np.isfinite(r).all():
         raise ValueError("reference must be finite")
+    labels = np.zeros(M, dtype=int) if classes is None else np.asarray(classes)
+    if labels.shape != (M,):
+        raise ValueError(f"classes must hold one label per coefficient, shape ({M},), got {labels.shape}")
     r2 = np.broadcast_to(r[:, None] if r.ndim == 1 else r, (M, t2.shape[1]))
-    B, S = _inverse_factor(X, lmax, lam, w)
-    y = S @ (B.T @ (t2 * w[:, None]))
-    c = np.zeros_like(y)
-    out = np.empty((lmax + 1, t2.shape[1]))
-    for L in range(lmax + 1):
-        band, ML = slice(L * L, (L + 1) ** 2), (L + 1) ** 2
-        c[:ML] += S[band, :ML].T @ y[band]
-        d = c[:ML] - r2[:ML]
-        out[L] = np.einsum("ij,ij->j", d, d)
+    B = sh.real_sh(lmax, X)
+    z = B.T @ (t2 * w[:, None])
+    degree = sh.degree_of_index(lmax)
+    out = np.zeros((lmax + 1, t2.shape[1]))
+    for label in np.unique(labels):
+        idx = slice(None) if classes is None else np.flatnonzero(labels == label)  # no copy of B for one class
+        where = f"lmax={lmax}, lam={lam:g}, n={len(X)}" + ("" if classes is None else f", class {label}")
+        S = _inverse(_factor(normal_matrix(B[:, idx], w, lam), where), where)
+        out += _nested_errors(S, S @ z[idx], r2[idx], degree[idx], lmax)
     return out[:, 0] if one else out
+
+
+def _nested_errors(S, y, r, degree, lmax) -> np.ndarray:
+    """``|c_L - r_L|^2`` for ``L = 0 .. lmax`` from ``c_L = c_(L-1) + S[band_L, :M_L]^T y[band_L]``.
+
+    ``S`` is the inverse Cholesky factor of one block of ``A``, ``y = S B^T W t``,
+    ``r`` the reference, all over the block's coefficients, whose ``degree``
+    does not decrease (module docstring).
+    """
+    c = np.zeros_like(y)
+    out = np.empty((lmax + 1, y.shape[1]))
+    for L in range(lmax + 1):
+        lo, ML = np.searchsorted(degree, [L, L + 1])
+        c[:ML] += S[lo:ML, :ML].T @ y[lo:ML]
+        d = c[:ML] - r[:ML]
+        out[L] = np.einsum("ij,ij->j", d, d)
+    return out

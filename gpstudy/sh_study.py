@@ -50,7 +50,7 @@ import numpy as np
 
 from gpcore import sh, sh_rotation, spectral
 from gpcore.band_limit import coefficient_band_limit
-from gpcore.half_turn import HalfTurnSolver
+from gpcore.half_turn import HalfTurnSolver, axis_azimuth, parity
 from gpcore.kernels import Kernel
 from gpcore.metrics import prefix_sums
 from gpcore.regression import GaussianProcess
@@ -278,7 +278,7 @@ class SHStudy:
             elif m == "ipi":
                 sq.append(prefix_sums((sh.ipi_coefficients(X, t, self.lmax) - self._refs) ** 2, self.lmax))
             elif m == "lsq":
-                sq.append(nested_lsq_errors(X, t, self.lmax, self.lsq_regularization, self._refs))
+                sq.append(self._lsq_errors(X, t))
             else:
                 raise ValueError(f"unknown method {m!r}; expected one of {METHODS}")
             self.timings.append((n, m, time.perf_counter() - t0))
@@ -301,6 +301,19 @@ class SHStudy:
         self.jitter[n] = 0.0
         fc = t.mean(axis=0)
         return coefficients_from_weights(self.kernel, X, solver.solve(t - fc), fc, self.lmax, coefficients=self._a)
+
+    def _lsq_errors(self, X, t) -> np.ndarray:
+        """Nested ridge errors of every column (:func:`gpcore.sh_lsq.nested_lsq_errors`), ``(lmax + 1, S R)``.
+
+        Fitted in the frame of the set's half-turn axis (turned by ``-beta``
+        about z, :func:`gpcore.half_turn.axis_azimuth`), where the normal matrix
+        splits into the two signs of :func:`gpcore.half_turn.parity`; the
+        references are turned with the set (:func:`gpcore.sh_rotation.rotate_z`),
+        which leaves each degree's error unchanged.
+        """
+        beta = axis_azimuth(len(X))
+        return nested_lsq_errors(X @ rotation_about_z(-beta).T, t, self.lmax, self.lsq_regularization,
+                                 rotate_z(self._refs, -beta), classes=parity(self.lmax))
 
     def evaluate(self, n: int, methods=METHODS) -> np.ndarray:
         """``Er`` averaged over rotations, ``(len(methods), S, lmax)``: :meth:`evaluate_rotations` averaged."""

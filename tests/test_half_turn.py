@@ -63,3 +63,23 @@ def test_reports_jitter_of_a_block():
     """ks with a long length scale and no noise: the blocks need jitter, which the caller must see."""
     solver = HalfTurnSolver(kernels.make("ks", ls=2.0), 0.0, fibonacci_sphere(400))
     assert solver.jittered
+
+
+def test_parity_is_the_sign_of_each_harmonic_under_the_half_turn_about_x():
+    from gpcore import sh
+    from gpcore.half_turn import parity
+
+    d = np.random.default_rng(0).normal(size=(50, 3))
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    L = 12
+    np.testing.assert_allclose(sh.real_sh(L, d * np.array([1.0, -1.0, -1.0])), sh.real_sh(L, d) * parity(L),
+                               atol=1e-12)
+
+
+def test_fibonacci_set_in_its_axis_frame_is_closed_under_the_half_turn_about_x():
+    from gpcore.half_turn import axis_azimuth
+    from gpcore.sphere import rotation_about_z
+
+    n = 1001
+    Xa = fibonacci_sphere(n) @ rotation_about_z(-axis_azimuth(n)).T
+    assert np.max(np.abs(Xa[::-1] - Xa * np.array([1.0, -1.0, -1.0]))) < 1e-11

@@ -98,3 +98,24 @@ def test_validation():
         sh_lsq.lsq_coefficients(X, t, 2, 0.1, weights=np.zeros(20))
     with pytest.raises(ValueError, match="reference"):
         sh_lsq.nested_lsq_errors(X, t, 2, 0.1, np.zeros(8))
+
+
+@pytest.mark.parametrize("n", [40, 301])
+def test_classes_of_an_exactly_block_diagonal_normal_matrix_change_nothing(n):
+    """A set closed under the half turn about +x, exactly: the parity classes uncouple A, errors are equal."""
+    from gpcore.half_turn import parity
+
+    L, lam = 8, 1e-3
+    half = random_dirs(n, 7)
+    X = np.vstack([half, half * np.array([1.0, -1.0, -1.0])])
+    t = np.random.default_rng(5).normal(size=(2 * n, 3))
+    ref = np.random.default_rng(6).normal(size=((L + 1) ** 2, 3))
+    plain = sh_lsq.nested_lsq_errors(X, t, L, lam, ref)
+    split = sh_lsq.nested_lsq_errors(X, t, L, lam, ref, classes=parity(L))
+    np.testing.assert_allclose(split, plain, rtol=1e-10)
+    # the classes are not free: on a set without the symmetry, dropping the coupling changes the fit
+    Y = random_dirs(2 * n, 8)
+    assert not np.allclose(sh_lsq.nested_lsq_errors(Y, t, L, lam, ref, classes=parity(L)),
+                           sh_lsq.nested_lsq_errors(Y, t, L, lam, ref), rtol=1e-6)
+    with pytest.raises(ValueError, match="one label per coefficient"):
+        sh_lsq.nested_lsq_errors(X, t, L, lam, ref, classes=parity(L - 1))

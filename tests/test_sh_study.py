@@ -153,6 +153,36 @@ def test_study_rotation_bookkeeping_on_band_limited_scenes():
     assert wrong.evaluate(1600)[1].max() > 1e-3
 
 
+@pytest.mark.parametrize("n", [150, 301])
+def test_evaluate_equals_the_plain_gp_and_least_squares(n):
+    """The half-turn solve (GP) and the parity-split normal matrix (LSQ) against the plain forms."""
+    c, f = band_limited(seed=4, band=6, lmax=8)
+    study = sh_study.SHStudy(KGD, 0.1, 8, sh_study.rotation_angles(5, 3), [f, lambda d: np.exp(d[:, 2])],
+                             np.stack([c, np.zeros_like(c) + 0.1], axis=1), 1e-4)
+    X, t = study.samples(n)
+    gp = sh_gp.gp_sh_coefficients(KGD, 0.1, X, t, 8)
+    plain = [metrics.prefix_sums((gp - study._refs) ** 2, 8),
+             sh_lsq.nested_lsq_errors(X, t, 8, 1e-4, study._refs)]
+    got = study.evaluate_rotations(n, ("gp", "lsq"))  # (2, S, R, L)
+    for k, sq in enumerate(plain):
+        want = np.moveaxis((sq / study._norm.repeat(3, axis=1)).reshape(9, 2, 3), 0, 2)[..., 1:]
+        np.testing.assert_allclose(got[k], want, rtol=1e-6)
+    assert study.jitter[n] == 0.0
+
+
+def test_evaluate_takes_the_plain_factorisation_when_a_block_needs_jitter():
+    """ks with a long length scale and no noise: the jittered Cholesky of Q' itself, its jitter recorded."""
+    c, f = band_limited(seed=1)
+    ks = kernels.make("ks", ls=2.0)
+    study = sh_study.SHStudy(ks, 0.0, 6, sh_study.rotation_angles(0, 2), [f], c[:, None], 1e-4)
+    X, t = study.samples(400)
+    want = metrics.prefix_sums((sh_gp.gp_sh_coefficients(ks, 0.0, X, t, 6) - study._refs) ** 2, 6)
+    got = study.evaluate_rotations(400, ("gp",))[0]
+    np.testing.assert_allclose(got, np.moveaxis((want / study._norm.repeat(2, axis=1)).reshape(7, 1, 2), 0, 2)[..., 1:],
+                               rtol=1e-12)
+    assert study.jitter[400] > 0.0
+
+
 # ----------------------------------------------------------------------------- reference check
 def test_equirect_quadrature_matches_brute_force_projection():
     H = 8
