@@ -9,9 +9,15 @@
 3. Rotation of the GP coefficients at L = 10, 30, 50: eq 35 (rotate the
    samples, n = 2000) versus the Ivanic-Ruedenberg Wigner-D and the exact
    quadrature re-projection; and the closed-form z rotation of 30 angles.
+4. The Fibonacci set's half turn, per n (240 columns, L = 50), old against
+   new in one run: the GP solve by the guarded Cholesky of ``Q'`` (old) or
+   its two half-turn blocks refined once (:class:`gpcore.half_turn.HalfTurnSolver`),
+   and the nested least squares with one normal matrix (old) or its two
+   parity blocks in the axis frame; median seconds, the ratio, and the largest
+   relative difference of the squared errors behind ``Er`` (eq 39).
 
 The machine may be shared with other jobs: medians of a few repetitions.
-Usage: ``python benchmarks/bench_sh_study.py [--quick] [--reps R] [--reference N]``
+Usage: ``python benchmarks/bench_sh_study.py [--quick] [--reps R] [--reference N] [--only-half-turn]``
 """
 
 from __future__ import annotations
@@ -22,7 +28,7 @@ import time
 import numpy as np
 from threadpoolctl import threadpool_info
 
-from gpcore import kernels, sh, sh_rotation
+from gpcore import kernels, metrics, sh, sh_rotation
 from gpcore.equirect import EquirectLookup, pixel_directions
 from gpcore.regression import GaussianProcess
 from gpcore.sh_gp import coefficients_from_fit
@@ -54,6 +60,7 @@ def main():
     ap.add_argument("--quick", action="store_true", help="small sizes (seconds)")
     ap.add_argument("--reps", type=int, default=3)
     ap.add_argument("--reference", type=int, default=1_500_000)
+    ap.add_argument("--only-half-turn", action="store_true", help="section 4 only")
     args = ap.parse_args()
     lmax, height = (20, 128) if args.quick else (50, 512)
     ns = [500, 1000] if args.quick else [1000, 2000, 4000, 8000]
@@ -66,6 +73,13 @@ def main():
     lookup = EquirectLookup(img)
     maps = [synthetic_map(height, s) for s in range(scenes)]
     lookups = [EquirectLookup(m) for m in maps]
+    kernel = kernels.make("kgd", sg=1.5)
+    half_turn_ns = [200, 500] if args.quick else [500, 1000, 2000, 4000, 8000]
+    if args.only_half_turn:
+        refs = sh.reference_coefficients(lambda d: np.column_stack([f(d) for f in lookups]), lmax, ref_n)
+        study = sh_study.SHStudy(kernel, 0.1, lmax, sh_study.rotation_angles(0, rotations), lookups, refs, 1e-4)
+        half_turn_section(study, half_turn_ns, args.reps)
+        return
     t_ref = median_time(lambda: sh.reference_coefficients(lookup, lmax, ref_n), 1)
     t_all = median_time(lambda: sh.reference_coefficients(lambda d: np.column_stack([f(d) for f in lookups]), lmax, ref_n), 1)
     t_exact = median_time(lambda: sh.equirect_quadrature_coefficients(img, lmax), 1)
@@ -74,7 +88,6 @@ def main():
     print(f"   {scenes} maps in one pass (shared basis): {t_all:8.2f} s   (what rule sh_reference does)")
     print(f"   exact per-cell quadrature, one map: {t_exact:7.2f} s")
 
-    kernel = kernels.make("kgd", sg=1.5)
     a = None
     print(f"\n2. per sample count n ({scenes * rotations} columns, L={lmax}); seconds")
     print(f"   {'n':>6} {'GP (K, chol, c*)':>17} {'IPI':>7} {'LSQ nested':>11} {'evaluate()':>11}")
@@ -110,6 +123,35 @@ def main():
     angles = sh_study.rotation_angles(0, rotations)
     t_z = median_time(lambda: sh_rotation.rotate_z(c, angles), args.reps)
     print(f"   closed-form z rotation of {scenes} coefficient sets by {rotations} angles, L={lmax}: {1e3 * t_z:.2f} ms")
+    refs = sh.reference_coefficients(lambda d: np.column_stack([f(d) for f in lookups]), lmax, ref_n)
+    study = sh_study.SHStudy(kernel, 0.1, lmax, angles, lookups, refs, 1e-4)
+    half_turn_section(study, half_turn_ns, args.reps)
+
+
+def half_turn_section(study, ns, reps):
+    """Section 4: old and new GP and least-squares paths of :class:`gpstudy.sh_study.SHStudy` at each n."""
+    lmax = study.lmax
+    print(f"\n4. half-turn blocks, old vs new ({study._refs.shape[1]} columns, L={lmax}); median seconds of {reps}")
+    print(f"   {'n':>6} {'GP old':>7} {'GP new':>7} {'ratio':>6} {'max rel':>8}   "
+          f"{'LSQ old':>7} {'LSQ new':>7} {'ratio':>6} {'max rel':>8}")
+
+    def gp_old(X, t):
+        gp = GaussianProcess(study.kernel, study.noise_ratio, mean="sample").fit(X, t)
+        return metrics.prefix_sums((coefficients_from_fit(gp, lmax) - study._refs) ** 2, lmax)
+
+    def gp_new(n, X, t):
+        return metrics.prefix_sums((study._gp_coefficients(n, X, t) - study._refs) ** 2, lmax)
+
+    for n in ns:
+        X, t = study.samples(n)
+        row = []
+        for old, new in ((lambda: gp_old(X, t), lambda: gp_new(n, X, t)),
+                         (lambda: nested_lsq_errors(X, t, lmax, study.lsq_regularization, study._refs),
+                          lambda: study._lsq_errors(X, t))):
+            a, b = old(), new()
+            t_old, t_new = median_time(old, reps), median_time(new, reps)
+            row.append(f"{t_old:7.2f} {t_new:7.2f} {t_old / t_new:5.2f}x {np.max(np.abs(b / a - 1)):8.1e}")
+        print(f"   {n:6d} {row[0]}   {row[1]}")
 
 
 if __name__ == "__main__":

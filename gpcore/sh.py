@@ -120,13 +120,14 @@ def real_sh(lmax: int, dirs) -> np.ndarray:
     return _basis(lmax, dirs)
 
 
-def ipi_coefficients(dirs, values, lmax, weights=None) -> np.ndarray:
+def ipi_coefficients(dirs, values, lmax, weights=None, basis=None) -> np.ndarray:
     """Inner-product integration: ``c_i = sum_j w_j f(x_j) Y_i(x_j)``.
 
     A quadrature of ``f_lm = int f Y_l^m dw``. ``weights`` defaults to the
     equal-area QMC weight ``4 pi / n``. ``values`` of shape ``(n,)`` gives
     ``((lmax + 1)^2,)`` coefficients; ``(n, k)`` gives ``((lmax + 1)^2, k)``,
-    one column per column of ``values``.
+    one column per column of ``values``. ``basis``, when the caller holds it,
+    is ``real_sh(lmax, dirs)`` (then used whole instead of built by row blocks).
     """
     lmax = check_integer(lmax, "lmax")
     dirs = check_unit_vectors(dirs, "dirs", nonempty=True)
@@ -134,7 +135,12 @@ def ipi_coefficients(dirs, values, lmax, weights=None) -> np.ndarray:
     values = check_values(values, n, "values")
     weights = check_weights(weights, n)
     out = np.zeros((n_coefficients(lmax),) + values.shape[1:])
-    _accumulate(out, lmax, dirs, values, weights)
+    if basis is None:
+        _accumulate(out, lmax, dirs, values, weights)
+    elif np.shape(basis) != (n, len(out)):
+        raise ValueError(f"basis must be real_sh(lmax, dirs), shape ({n}, {len(out)}), got {np.shape(basis)}")
+    else:
+        out += basis.T @ _weighted(values, weights)
     return out
 
 
@@ -214,9 +220,13 @@ def _row_blocks(n: int, lmax: int):
         yield slice(start, min(n, start + rows))
 
 
+def _weighted(values, weights):
+    return values * (weights if values.ndim == 1 else weights[:, None])
+
+
 def _accumulate(out, lmax, dirs, values, weights):
     """``out += B^T (w * values)`` over row blocks of ``dirs``."""
-    wv = values * (weights if values.ndim == 1 else weights[:, None])
+    wv = _weighted(values, weights)
     for rows in _row_blocks(len(dirs), lmax):
         out += _basis(lmax, dirs[rows]).T @ wv[rows]
 

@@ -105,14 +105,15 @@ def coefficients_from_fit(gp: GaussianProcess, lmax, directions=None, *, rotatio
     return coefficients_from_weights(gp.kernel, dirs, gp.alpha, gp.mean_value, lmax, coefficients=coefficients)
 
 
-def coefficients_from_weights(kernel, dirs, alpha, mean_value, lmax, *, coefficients=None):
+def coefficients_from_weights(kernel, dirs, alpha, mean_value, lmax, *, coefficients=None, basis=None):
     """``c* = c_bar + G B alpha`` (eq 35) from the weights ``alpha = Q'^-1 (t - f_c)`` and ``f_c``.
 
     ``alpha`` is ``(n,)`` with a scalar ``mean_value`` (returns ``(M,)``) or
     ``(n, k)`` with ``(k,)`` means (returns ``(M, k)``); ``dirs`` are the ``n``
-    directions.
+    directions. ``basis``, when given, is ``sh.real_sh(lmax, dirs)`` built by
+    the caller (e.g. shared with IPI on the same directions).
     """
-    B = sh.real_sh(lmax, dirs)
+    B = sh.real_sh(lmax, dirs) if basis is None else basis
     g = g_diagonal(kernel, lmax, coefficients)
     out = mean_coefficients(np.atleast_1d(mean_value), lmax)
     out += g[:, None] * (B.T @ np.asarray(alpha).reshape(len(B), -1))

@@ -270,13 +270,20 @@ class SHStudy:
         """
         X, t = self.samples(n)
         S, R = len(self.lookups), len(self.angles)
-        sq = []
+        sq, shared = [], {}
+
+        def basis():  # B at X, built once for GP and IPI (timed with the first that asks)
+            if "B" not in shared:
+                shared["B"] = sh.real_sh(self.lmax, X)
+            return shared["B"]
+
         for m in methods:
             t0 = time.perf_counter()
             if m == "gp":
-                sq.append(prefix_sums((self._gp_coefficients(n, X, t) - self._refs) ** 2, self.lmax))
+                sq.append(prefix_sums((self._gp_coefficients(n, X, t, basis) - self._refs) ** 2, self.lmax))
             elif m == "ipi":
-                sq.append(prefix_sums((sh.ipi_coefficients(X, t, self.lmax) - self._refs) ** 2, self.lmax))
+                c = sh.ipi_coefficients(X, t, self.lmax, basis=basis())
+                sq.append(prefix_sums((c - self._refs) ** 2, self.lmax))
             elif m == "lsq":
                 sq.append(self._lsq_errors(X, t))
             else:
@@ -285,13 +292,13 @@ class SHStudy:
         er = np.stack([q.reshape(self.lmax + 1, S, R) for q in sq]) / self._norm[:, :, None]  # (m, L+1, S, R)
         return np.moveaxis(er, 1, 3)[..., 1:]
 
-    def _gp_coefficients(self, n: int, X, t) -> np.ndarray:
+    def _gp_coefficients(self, n: int, X, t, basis=None) -> np.ndarray:
         """``c* = c_bar + G B alpha`` of every column (eq 35), ``alpha = Q'^-1 (t - f_c)``, ``f_c`` the sample mean.
 
         ``X`` is a Fibonacci set, so ``Q'`` is solved in its two half-turn
         blocks (:class:`gpcore.half_turn.HalfTurnSolver`); should a block need
         jitter, ``Q'`` itself is factorised (:class:`gpcore.regression.GaussianProcess`)
-        and its jitter recorded.
+        and its jitter recorded. ``basis()``, when given, returns ``real_sh(lmax, X)``.
         """
         solver = HalfTurnSolver(self.kernel, self.noise_ratio, X)
         if solver.jittered:
@@ -300,7 +307,8 @@ class SHStudy:
             return coefficients_from_fit(gp, self.lmax, coefficients=self._a)
         self.jitter[n] = 0.0
         fc = t.mean(axis=0)
-        return coefficients_from_weights(self.kernel, X, solver.solve(t - fc), fc, self.lmax, coefficients=self._a)
+        return coefficients_from_weights(self.kernel, X, solver.solve(t - fc), fc, self.lmax, coefficients=self._a,
+                                         basis=None if basis is None else basis())
 
     def _lsq_errors(self, X, t) -> np.ndarray:
         """Nested ridge errors of every column (:func:`gpcore.sh_lsq.nested_lsq_errors`), ``(lmax + 1, S R)``.

@@ -381,3 +381,12 @@ def ref(**kw):
 def test_bad_inputs_raise_value_error_naming_the_argument(call, word):
     with np.errstate(divide="ignore", invalid="ignore"), pytest.raises(ValueError, match=word):
         call()
+
+
+def test_ipi_with_a_given_basis_equals_the_block_wise_projection():
+    X = fibonacci_sphere(300)
+    t = np.random.default_rng(0).normal(size=(300, 4))
+    B = sh.real_sh(7, X)
+    np.testing.assert_allclose(sh.ipi_coefficients(X, t, 7, basis=B), sh.ipi_coefficients(X, t, 7), rtol=1e-12, atol=1e-14)
+    with pytest.raises(ValueError, match="basis must be"):
+        sh.ipi_coefficients(X, t, 6, basis=B)
