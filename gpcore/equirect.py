@@ -91,6 +91,29 @@ class EquirectLookup:
         self._image = img
         self._poles = (img[0].mean(axis=0), img[-1].mean(axis=0))
 
+    @property
+    def image(self) -> np.ndarray:
+        """The map's values, float64, ``(H, W)`` or ``(H, W, C)`` (read only: a view)."""
+        view = self._image.view()
+        view.flags.writeable = False
+        return view
+
+    @classmethod
+    def stacked(cls, lookups) -> "EquirectLookup | None":
+        """One lookup of ``(H, W, S)`` for ``S`` single-channel lookups of one size, or ``None``.
+
+        ``stacked(lookups)(d)[:, s]`` equals ``lookups[s](d)`` up to the rounding
+        of the pole means, and the pixel coordinates of ``d`` are computed once
+        for all maps. ``None`` when a lookup is not a 2-D :class:`EquirectLookup`
+        or the sizes differ.
+        """
+        lookups = list(lookups)
+        if not lookups or not all(isinstance(f, cls) and f._image.ndim == 2 for f in lookups):
+            return None
+        if len({f._image.shape for f in lookups}) != 1:
+            return None
+        return cls(np.stack([f._image for f in lookups], axis=-1))
+
     def __call__(self, dirs) -> np.ndarray:
         d = check_unit_vectors(dirs, atol=1e-5)
         h, w, img = self.height, self.width, self._image

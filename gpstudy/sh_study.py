@@ -50,6 +50,7 @@ import numpy as np
 
 from gpcore import sh, sh_rotation, spectral
 from gpcore.band_limit import coefficient_band_limit
+from gpcore.equirect import EquirectLookup
 from gpcore.half_turn import HalfTurnSolver, axis_azimuth, parity
 from gpcore.kernels import Kernel
 from gpcore.metrics import prefix_sums
@@ -247,6 +248,7 @@ class SHStudy:
         self.zero_reference = norm[-1] == 0.0  # (S,): no Er (module docstring)
         self._norm = np.where(norm > 0.0, norm, 1.0)
         self._refs = rotate_z(self.references, -self.angles).reshape(M, -1)  # column s*R + r
+        self._stacked = EquirectLookup.stacked(self.lookups)  # every map in one lookup when they allow it
 
     def samples(self, n: int):
         """``(X, t)``: the base Fibonacci set and every scene at every rotated set, column ``s * R + r``."""
@@ -255,6 +257,9 @@ class SHStudy:
         t = np.empty((n, S, R))
         for r, a in enumerate(self.angles):
             d = X @ rotation_about_z(a).T
+            if self._stacked is not None:
+                t[:, :, r] = self._stacked(d)
+                continue
             for s, f in enumerate(self.lookups):
                 t[:, s, r] = f(d)
         return X, t.reshape(n, S * R)

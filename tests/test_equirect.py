@@ -84,3 +84,19 @@ def test_luminance_weights():
 def test_lookup_rejects_bad_shapes(shape):
     with pytest.raises(ValueError, match="image must"):
         equirect.EquirectLookup(np.zeros(shape))
+
+
+def test_stacked_lookup_equals_each_map_and_refuses_mixed_sizes():
+    rng = np.random.default_rng(0)
+    maps = [equirect.EquirectLookup(rng.random((8, 16))) for _ in range(3)]
+    d = rng.normal(size=(200, 3))
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    both = equirect.EquirectLookup.stacked(maps)(d)
+    assert both.shape == (200, 3)
+    for s, f in enumerate(maps):
+        np.testing.assert_allclose(both[:, s], f(d), rtol=1e-14, atol=0)
+    assert equirect.EquirectLookup.stacked(maps + [equirect.EquirectLookup(rng.random((4, 8)))]) is None
+    assert equirect.EquirectLookup.stacked([lambda x: x[:, 0]]) is None
+    assert equirect.EquirectLookup.stacked([]) is None
+    with pytest.raises(ValueError):
+        maps[0].image[0, 0] = 1.0

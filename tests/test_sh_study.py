@@ -415,3 +415,16 @@ def test_run_study_skips_the_degrees_above_each_scenes_band_limit():
     flat = table[(table["scene"] == "flat") & (table["L"] == 4)]
     assert set(flat["status_gp"]) == {"above_band_limit"} and set(flat["band_limit"]) == {0}
     assert "above band limit" in sh_tables.samples_markdown(table, 20, 200)
+
+
+def test_samples_of_stacked_maps_equal_the_lookups_one_by_one():
+    rng = np.random.default_rng(3)
+    lookups = [EquirectLookup(rng.random((16, 32))) for _ in range(3)]
+    c = np.zeros((5 + 1) ** 2)
+    study = sh_study.SHStudy(KGD, 0.1, 5, sh_study.rotation_angles(2, 4), lookups, np.stack([c + 1] * 3, axis=1), 1e-4)
+    assert study._stacked is not None
+    X, t = study.samples(500)
+    one_by_one = sh_study.SHStudy(KGD, 0.1, 5, study.angles, [lambda d, f=f: f(d) for f in lookups], study.references,
+                                  1e-4)
+    assert one_by_one._stacked is None
+    np.testing.assert_allclose(t, one_by_one.samples(500)[1], rtol=1e-14, atol=0)
