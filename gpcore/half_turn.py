@@ -14,7 +14,8 @@ first half ``I = 0 .. h-1`` and the orthonormal vectors
 
 ``Q+`` bordered for odd ``n`` by the middle point's row ``sqrt 2 K[mid, I]`` and
 ``Q'[mid, mid]``. Two Cholesky factorisations of order ``n / 2`` cost a quarter of
-one of order ``n``, and the solves half; half as many kernel values are computed.
+one of order ``n``, a block solve half a solve of ``Q'``, and the blocks need
+half the kernel values of ``Q'``'s triangle.
 
 The computed set is symmetric only to about ``1e-12`` (``frac(i / Phi)`` of
 ``i`` up to 1e4 is rounded there), so ``Q' = Qs + E`` with ``Qs`` the block form
@@ -24,7 +25,10 @@ and a tiny ``E``. :meth:`HalfTurnSolver.solve` therefore refines once,
 
 with ``Q' x1`` from the kernel's row blocks (``Q'`` is never stored): the error
 of ``x`` is that of ``x1`` times ``|Qs^-1 E|``, so ``x`` is the solve of ``Q'``
-itself up to rounding.
+itself up to rounding. The step costs a product with ``Q'`` (every kernel value
+once, no storage) and a second block solve, so the whole is cheaper than the
+plain Cholesky where the ``O(n^3)`` factorisation dominates the ``O(n^2)`` kernel
+values (a few thousand points and more).
 """
 
 from __future__ import annotations

@@ -1,7 +1,8 @@
 # Stage: GP versus IPI (and least-squares) SH coefficients, Section 5.3 / Figure 6.
 # One reference job (a cached file per scene), then ONE search job for all scenes: at each
-# sample count n a single Cholesky of K + sn'^2 I and a single basis matrix serve
-# every scene x rotation as columns, and every L comes from prefix sums.
+# sample count n a single factorisation of K + sn'^2 I (in the Fibonacci set's two half-turn
+# blocks) and a single basis matrix serve every scene x rotation as columns, and every L
+# comes from prefix sums.
 
 SH = config["sh_study"]
 SH_PAPER = os.path.join(workflow.basedir, "reports", "paper_values", "figure6.csv")
