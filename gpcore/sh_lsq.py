@@ -52,7 +52,11 @@ def _check_inputs(dirs, values, lmax, regularization, weights):
 
 def normal_matrix(B, weights, regularization) -> np.ndarray:
     """``A = B^T W B + lam I`` (symmetric ``(M, M)``) from the basis matrix ``B`` (n, M)."""
-    Bw = B * np.sqrt(weights)[:, None]
+    return _gram(B * np.sqrt(weights)[:, None], regularization)
+
+
+def _gram(Bw, regularization) -> np.ndarray:
+    """``Bw^T Bw + lam I`` for the weighted basis ``Bw = W^(1/2) B``."""
     A = Bw.T @ Bw
     A.flat[:: A.shape[0] + 1] += regularization
     return A
@@ -118,14 +122,16 @@ def nested_lsq_errors(dirs, values, lmax, regularization, reference, weights=Non
     if labels.shape != (M,):
         raise ValueError(f"classes must hold one label per coefficient, shape ({M},), got {labels.shape}")
     r2 = np.broadcast_to(r[:, None] if r.ndim == 1 else r, (M, t2.shape[1]))
-    B = sh.real_sh(lmax, X)
-    z = B.T @ (t2 * w[:, None])
+    root_w = np.sqrt(w)
+    Bw = sh.real_sh(lmax, X)
+    Bw *= root_w[:, None]  # W^(1/2) B in place: the only (n, M) array
+    z = Bw.T @ (t2 * root_w[:, None])  # B^T W t
     degree = sh.degree_of_index(lmax)
     out = np.zeros((lmax + 1, t2.shape[1]))
     for label in np.unique(labels):
         idx = slice(None) if classes is None else np.flatnonzero(labels == label)  # no copy of B for one class
         where = f"lmax={lmax}, lam={lam:g}, n={len(X)}" + ("" if classes is None else f", class {label}")
-        S = _inverse(_factor(normal_matrix(B[:, idx], w, lam), where), where)
+        S = _inverse(_factor(_gram(Bw[:, idx], lam), where), where)
         out += _nested_errors(S, S @ z[idx], r2[idx], degree[idx], lmax)
     return out[:, 0] if one else out
 
