@@ -73,6 +73,7 @@ def with_setting(study: SHStudy, kernel, noise_ratio: float, scenes=None) -> SHS
         idx = list(scenes)
         changes["lookups"] = [study.lookups[s] for s in idx]
         changes["references"] = study.references[:, idx]
+        changes["stacked"] = None  # rebuilt for these scenes; otherwise the study's own is kept
     return dataclasses.replace(study, **changes)
 
 

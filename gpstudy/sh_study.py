@@ -224,7 +224,10 @@ class SHStudy:
 
     ``lookups``: one callable per scene ``(m, 3) -> (m,)``; ``references``:
     ``(M, S)`` reference coefficients (``M = (lmax+1)^2``); ``angles``: the
-    azimuthal rotations of the sample set.
+    azimuthal rotations of the sample set. ``stacked``: every lookup in one
+    :class:`gpcore.equirect.EquirectLookup` (:meth:`~gpcore.equirect.EquirectLookup.stacked`),
+    built here when ``None`` and left ``None`` when the lookups do not allow it;
+    a copy with other lookups must reset it (:func:`gpstudy.sh_setting.with_setting` does).
     """
 
     kernel: Kernel
@@ -236,6 +239,7 @@ class SHStudy:
     lsq_regularization: float
     timings: list = field(default_factory=list)
     jitter: dict = field(default_factory=dict)
+    stacked: object = None
 
     def __post_init__(self):
         M = sh.n_coefficients(self.lmax)
@@ -248,7 +252,11 @@ class SHStudy:
         self.zero_reference = norm[-1] == 0.0  # (S,): no Er (module docstring)
         self._norm = np.where(norm > 0.0, norm, 1.0)
         self._refs = rotate_z(self.references, -self.angles).reshape(M, -1)  # column s*R + r
-        self._stacked = EquirectLookup.stacked(self.lookups)  # every map in one lookup when they allow it
+        if self.stacked is None:  # every map in one lookup when they allow it
+            self.stacked = EquirectLookup.stacked(self.lookups)
+        elif self.stacked.image.shape[2:] != (len(self.lookups),):
+            raise ValueError(f"stacked must hold one channel per lookup ({len(self.lookups)}), "
+                             f"got an image of shape {self.stacked.image.shape}")
 
     def samples(self, n: int):
         """``(X, t)``: the base Fibonacci set and every scene at every rotated set, column ``s * R + r``."""
@@ -257,8 +265,8 @@ class SHStudy:
         t = np.empty((n, S, R))
         for r, a in enumerate(self.angles):
             d = X @ rotation_about_z(a).T
-            if self._stacked is not None:
-                t[:, :, r] = self._stacked(d)
+            if self.stacked is not None:
+                t[:, :, r] = self.stacked(d)
                 continue
             for s, f in enumerate(self.lookups):
                 t[:, s, r] = f(d)

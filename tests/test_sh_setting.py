@@ -177,3 +177,17 @@ def test_smoke_workflow_writes_the_setting_report(tmp_path):
     assert "Per-scene MLE setting" in text and "paper rank" in text
     for rule in ("sh_setting_learned", "sh_setting_search", "sh_setting_sweep", "sh_setting"):
         assert list((tmp_path / "results/benchmarks" / rule).glob("*.tsv")), rule
+
+
+def test_with_setting_keeps_the_stacked_lookup_of_the_same_scenes_and_rebuilds_it_for_others():
+    from gpcore.equirect import EquirectLookup
+    from gpstudy import sh_study
+
+    rng = np.random.default_rng(0)
+    lookups = [EquirectLookup(rng.random((8, 16))) for _ in range(3)]
+    study = sh_study.SHStudy(kernels.make("kgd", sg=1.5), 0.1, 3, sh_study.rotation_angles(0, 2), lookups,
+                             np.ones((16, 3)), 1e-4)
+    assert sh_setting.with_setting(study, study.kernel, 0.01).stacked is study.stacked
+    one = sh_setting.with_setting(study, study.kernel, 0.01, scenes=[1])
+    assert one.stacked.image.shape == (8, 16, 1)
+    np.testing.assert_array_equal(one.stacked.image[..., 0], lookups[1].image)

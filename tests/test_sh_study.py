@@ -422,9 +422,9 @@ def test_samples_of_stacked_maps_equal_the_lookups_one_by_one():
     lookups = [EquirectLookup(rng.random((16, 32))) for _ in range(3)]
     c = np.zeros((5 + 1) ** 2)
     study = sh_study.SHStudy(KGD, 0.1, 5, sh_study.rotation_angles(2, 4), lookups, np.stack([c + 1] * 3, axis=1), 1e-4)
-    assert study._stacked is not None
+    assert study.stacked is not None
     X, t = study.samples(500)
     one_by_one = sh_study.SHStudy(KGD, 0.1, 5, study.angles, [lambda d, f=f: f(d) for f in lookups], study.references,
                                   1e-4)
-    assert one_by_one._stacked is None
+    assert one_by_one.stacked is None
     np.testing.assert_allclose(t, one_by_one.samples(500)[1], rtol=1e-14, atol=0)
