@@ -107,7 +107,8 @@ def nested_lsq_errors(dirs, values, lmax, regularization, reference, weights=Non
     zero, so each label's block is factorised on its own and the errors add.
     That holds when the sample set has a symmetry under which each label is an
     eigenspace of the basis, e.g. :func:`gpcore.half_turn.parity` in a
-    Fibonacci set's axis frame, where the dropped blocks are rounding-sized.
+    Fibonacci set's axis frame, where the dropped blocks hold only the set's
+    ~1e-12 asymmetry (an approximation at that level, not rounding).
     """
     X, t, lmax, lam, w = _check_inputs(dirs, values, lmax, regularization, weights)
     one = t.ndim == 1

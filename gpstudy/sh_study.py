@@ -328,9 +328,12 @@ class SHStudy:
 
         Fitted in the frame of the set's half-turn axis (turned by ``-beta``
         about z, :func:`gpcore.half_turn.axis_azimuth`), where the normal matrix
-        splits into the two signs of :func:`gpcore.half_turn.parity`; the
-        references are turned with the set (:func:`gpcore.sh_rotation.rotate_z`),
-        which leaves each degree's error unchanged.
+        splits into the two signs of :func:`gpcore.half_turn.parity` up to the
+        set's ~1e-12 asymmetry, whose blocks are dropped (``Er`` then differs
+        from the coupled fit's by ~1e-7 relative at most, a measured trade for
+        factorisations of order ``M / 2``); the references are turned with the
+        set (:func:`gpcore.sh_rotation.rotate_z`), which leaves each degree's
+        error unchanged.
         """
         beta = axis_azimuth(len(X))
         return nested_lsq_errors(X @ rotation_about_z(-beta).T, t, self.lmax, self.lsq_regularization,
