@@ -7,8 +7,10 @@ itself up to a rotation of the coefficients, everything is estimated in the
 frame of ``X`` and compared with the reference turned by ``-phi_r``
 (:func:`gpcore.sh_rotation.rotate_z`), so per ``n``:
 
-- one basis ``B = real_sh(lmax, X)`` and one guarded Cholesky of
-  ``K + sn'^2 I`` serve all scenes x rotations as columns (eqs 34-38);
+- one basis ``B = real_sh(lmax, X)`` and one factorisation of
+  ``K + sn'^2 I`` serve all scenes x rotations as columns (eqs 34-38), in
+  the two blocks of the set's half-turn symmetry
+  (:class:`gpcore.half_turn.HalfTurnSolver`);
 - the coefficients up to ``lmax`` hold every smaller ``L`` as a prefix, so
   ``Er(L)`` (eq 39) for all ``L`` comes from prefix sums
   (:func:`gpcore.metrics.error_ratio_curves`); the ridge fit has its own nested form
@@ -48,10 +50,12 @@ import numpy as np
 
 from gpcore import sh, sh_rotation, spectral
 from gpcore.band_limit import coefficient_band_limit
+from gpcore.equirect import EquirectLookup
+from gpcore.half_turn import HalfTurnSolver, axis_azimuth, parity
 from gpcore.kernels import Kernel
 from gpcore.metrics import prefix_sums
 from gpcore.regression import GaussianProcess
-from gpcore.sh_gp import coefficients_from_fit
+from gpcore.sh_gp import coefficients_from_fit, coefficients_from_weights
 from gpcore.sh_lsq import nested_lsq_errors
 from gpcore.sh_rotation import rotate_z
 from gpcore.sphere import fibonacci_sphere, random_rotation, rotation_about_z
@@ -220,7 +224,10 @@ class SHStudy:
 
     ``lookups``: one callable per scene ``(m, 3) -> (m,)``; ``references``:
     ``(M, S)`` reference coefficients (``M = (lmax+1)^2``); ``angles``: the
-    azimuthal rotations of the sample set.
+    azimuthal rotations of the sample set. ``stacked``: every lookup in one
+    :class:`gpcore.equirect.EquirectLookup` (:meth:`~gpcore.equirect.EquirectLookup.stacked`),
+    built here when ``None`` and left ``None`` when the lookups do not allow it;
+    a copy with other lookups must reset it (:func:`gpstudy.sh_setting.with_setting` does).
     """
 
     kernel: Kernel
@@ -232,6 +239,7 @@ class SHStudy:
     lsq_regularization: float
     timings: list = field(default_factory=list)
     jitter: dict = field(default_factory=dict)
+    stacked: object = None
 
     def __post_init__(self):
         M = sh.n_coefficients(self.lmax)
@@ -244,6 +252,11 @@ class SHStudy:
         self.zero_reference = norm[-1] == 0.0  # (S,): no Er (module docstring)
         self._norm = np.where(norm > 0.0, norm, 1.0)
         self._refs = rotate_z(self.references, -self.angles).reshape(M, -1)  # column s*R + r
+        if self.stacked is None:  # every map in one lookup when they allow it
+            self.stacked = EquirectLookup.stacked(self.lookups)
+        elif self.stacked.image.shape[2:] != (len(self.lookups),):
+            raise ValueError(f"stacked must hold one channel per lookup ({len(self.lookups)}), "
+                             f"got an image of shape {self.stacked.image.shape}")
 
     def samples(self, n: int):
         """``(X, t)``: the base Fibonacci set and every scene at every rotated set, column ``s * R + r``."""
@@ -252,6 +265,9 @@ class SHStudy:
         t = np.empty((n, S, R))
         for r, a in enumerate(self.angles):
             d = X @ rotation_about_z(a).T
+            if self.stacked is not None:
+                t[:, :, r] = self.stacked(d)
+                continue
             for s, f in enumerate(self.lookups):
                 t[:, s, r] = f(d)
         return X, t.reshape(n, S * R)
@@ -259,7 +275,7 @@ class SHStudy:
     def evaluate_rotations(self, n: int, methods=METHODS) -> np.ndarray:
         """``Er`` of every rotation, ``(len(methods), S, R, lmax)`` for ``L = 1 .. lmax``.
 
-        GP: one guarded Cholesky for all columns, ``c* = c_bar + G B alpha``;
+        GP: one solve for all columns, ``c* = c_bar + G B alpha``;
         IPI: ``(4 pi / n) B^T t``; both compared by prefix sums. LSQ: the
         nested ridge fits of :func:`gpcore.sh_lsq.nested_lsq_errors`. The
         reference norm is rotation invariant, so ``Er`` of rotation ``r`` is
@@ -267,23 +283,61 @@ class SHStudy:
         """
         X, t = self.samples(n)
         S, R = len(self.lookups), len(self.angles)
-        sq = []
+        sq, shared = [], {}
+
+        def basis():  # B at X, built once for GP and IPI (timed with the first that asks)
+            if "B" not in shared:
+                shared["B"] = sh.real_sh(self.lmax, X)
+            return shared["B"]
+
         for m in methods:
             t0 = time.perf_counter()
             if m == "gp":
-                gp = GaussianProcess(self.kernel, self.noise_ratio, mean="sample").fit(X, t)
-                self.jitter[n] = gp.factorization_info.relative_jitter
-                c = coefficients_from_fit(gp, self.lmax, coefficients=self._a)
-                sq.append(prefix_sums((c - self._refs) ** 2, self.lmax))
+                sq.append(prefix_sums((self._gp_coefficients(n, X, t, basis) - self._refs) ** 2, self.lmax))
             elif m == "ipi":
-                sq.append(prefix_sums((sh.ipi_coefficients(X, t, self.lmax) - self._refs) ** 2, self.lmax))
+                c = sh.ipi_coefficients(X, t, self.lmax, basis=basis())
+                sq.append(prefix_sums((c - self._refs) ** 2, self.lmax))
             elif m == "lsq":
-                sq.append(nested_lsq_errors(X, t, self.lmax, self.lsq_regularization, self._refs))
+                sq.append(self._lsq_errors(X, t))
             else:
                 raise ValueError(f"unknown method {m!r}; expected one of {METHODS}")
             self.timings.append((n, m, time.perf_counter() - t0))
         er = np.stack([q.reshape(self.lmax + 1, S, R) for q in sq]) / self._norm[:, :, None]  # (m, L+1, S, R)
         return np.moveaxis(er, 1, 3)[..., 1:]
+
+    def _gp_coefficients(self, n: int, X, t, basis=None) -> np.ndarray:
+        """``c* = c_bar + G B alpha`` of every column (eq 35), ``alpha = Q'^-1 (t - f_c)``, ``f_c`` the sample mean.
+
+        ``X`` is a Fibonacci set, so ``Q'`` is solved in its two half-turn
+        blocks (:class:`gpcore.half_turn.HalfTurnSolver`); should a block need
+        jitter, ``Q'`` itself is factorised (:class:`gpcore.regression.GaussianProcess`)
+        and its jitter recorded. ``basis()``, when given, returns ``real_sh(lmax, X)``.
+        """
+        solver = HalfTurnSolver(self.kernel, self.noise_ratio, X)
+        if solver.jittered:
+            gp = GaussianProcess(self.kernel, self.noise_ratio, mean="sample").fit(X, t)
+            self.jitter[n] = gp.factorization_info.relative_jitter
+            return coefficients_from_fit(gp, self.lmax, coefficients=self._a)
+        self.jitter[n] = 0.0
+        fc = t.mean(axis=0)
+        return coefficients_from_weights(self.kernel, X, solver.solve(t - fc), fc, self.lmax, coefficients=self._a,
+                                         basis=None if basis is None else basis())
+
+    def _lsq_errors(self, X, t) -> np.ndarray:
+        """Nested ridge errors of every column (:func:`gpcore.sh_lsq.nested_lsq_errors`), ``(lmax + 1, S R)``.
+
+        Fitted in the frame of the set's half-turn axis (turned by ``-beta``
+        about z, :func:`gpcore.half_turn.axis_azimuth`), where the normal matrix
+        splits into the two signs of :func:`gpcore.half_turn.parity` up to the
+        set's ~1e-12 asymmetry, whose blocks are dropped (``Er`` then differs
+        from the coupled fit's by ~1e-7 relative at most, a measured trade for
+        factorisations of order ``M / 2``); the references are turned with the
+        set (:func:`gpcore.sh_rotation.rotate_z`), which leaves each degree's
+        error unchanged.
+        """
+        beta = axis_azimuth(len(X))
+        return nested_lsq_errors(X @ rotation_about_z(-beta).T, t, self.lmax, self.lsq_regularization,
+                                 rotate_z(self._refs, -beta), classes=parity(self.lmax))
 
     def evaluate(self, n: int, methods=METHODS) -> np.ndarray:
         """``Er`` averaged over rotations, ``(len(methods), S, lmax)``: :meth:`evaluate_rotations` averaged."""
