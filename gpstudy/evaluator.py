@@ -54,14 +54,15 @@ STEPS = ("kernel", "factor", "solves", "rmse")
 #: the RMSEs of a PointValues, all of the same prediction
 RMSE_FIELDS = ("rmse", "rmse_sa", "rmse_clamped", "rmse_log")
 
-#: from this sample count on, a band reduction costs under two Choleskys (matrix-matrix speed) and
-#: pays from 2 noise ratios at one ``v``; below it, about four (benchmarks/bench_shifted_band.py)
-_LARGE_N = 3000
+#: noise ratios at one ``v`` from which the evaluator shares one band form: a reduction costs several
+#: Choleskys, more when two jobs share the machine (it is more memory-bound than the Cholesky), so
+#: only the longer rows pay (measured at N = 1000-4000: README, "How long it takes")
+_BAND_MIN_POINTS = 6
 
 
 def default_band_min_points(n: int) -> int:
-    """Noise ratios at one ``v`` from which one band form is cheaper than one Cholesky per ratio, at ``n`` samples."""
-    return 2 if n >= _LARGE_N else 6
+    """Noise ratios at one ``v`` from which the evaluator shares one band form, at ``n`` samples (the same at every n measured)."""
+    return _BAND_MIN_POINTS
 
 
 # ------------------------------------------------------------------ evaluation

@@ -411,7 +411,7 @@ def test_band_min_points_follows_n_and_rejects_bad_values():
 
     data, _ = _datasets()
     assert SharedEvaluator("kp1", data).band_min_points == default_band_min_points(data.n)
-    assert default_band_min_points(4000) < default_band_min_points(1000)
+    assert all(default_band_min_points(n) >= 2 for n in (100, 1000, 4000))  # one shift never pays a form
     for bad in (0, 2.5, True, "3"):
         with pytest.raises((ValueError, TypeError), match="band_min_points"):
             SharedEvaluator("kp1", data, band_min_points=bad)
