@@ -65,3 +65,21 @@ def test_bench_shifted_band_runs_and_its_band_form_matches_the_cholesky():
     assert [int(kd) for kd, _, _ in rows] == [8, 32], res.stdout
     for _, ld, q in rows:  # an orthogonal reduction: the Cholesky's values to rounding
         assert float(ld) < 1e-10 and float(q) < 1e-8, res.stdout
+
+
+def test_bench_band_threshold_runs_both_thresholds_to_the_same_optima():
+    res = subprocess.run(
+        [sys.executable, str(ROOT / "benchmarks/bench_band_threshold.py"), "--n", "80", "--rotations", "1",
+         "--kernels", "ks", "kgd", "--thresholds", "1", "100", "--grid", "4", "--levels", "1"],
+        capture_output=True, text=True, timeout=600, cwd=ROOT)
+    assert res.returncode == 0, res.stderr[-3000:]
+    rows = re.findall(r"band_min_points (\d+), (\w+): .* (\d+) Choleskys, (\d+) band forms serving (\d+) shifts, "
+                      r"largest \|d ln p\| against band_min_points 1: ([\d.e+-]+) nats", res.stdout)
+    assert sorted((int(t), k) for t, k, *_ in rows) == [(1, "kgd"), (1, "ks"), (100, "kgd"), (100, "ks")], res.stdout
+    for thr, _, chol, forms, shifts, gap in rows:
+        # threshold 1: every point from a band form; 100: none (a grid of 4 asks at most 4 ratios per value)
+        if thr == "1":
+            assert int(chol) == 0 and int(forms) > 0 and int(shifts) > 0, res.stdout
+        else:
+            assert int(forms) == int(shifts) == 0 and int(chol) > 0, res.stdout
+        assert float(gap) < 1e-6
