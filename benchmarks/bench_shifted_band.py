@@ -19,25 +19,16 @@ one run, and as a ratio to the float64 Cholesky of the same matrix):
 from __future__ import annotations
 
 import argparse
-import time
 
 import numpy as np
 import scipy.linalg.lapack
+from bench_sh_study import median_time
 from threadpoolctl import threadpool_info, threadpool_limits
 
-from gpcore import kernels, linalg, sphere
+from gpcore import kernels, linalg
 from gpcore.shifted_band import ShiftedBand, band_reduction_routine
 
 SHIFTS = (1e-6, 1e-4, 1e-2, 1.0, 9.0)  # sn'^2 for noise ratios 1e-3 .. 3, the learners' box
-
-
-def median_seconds(fn, reps):
-    times = []
-    for _ in range(reps):
-        t = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t)
-    return float(np.median(times))
 
 
 def accuracy(form, K, Y):
@@ -69,18 +60,18 @@ def main(argv=None):
             X = rng.normal(size=(n, 3))
             K = kern.gram(X / np.linalg.norm(X, axis=1, keepdims=True))
             Y = rng.normal(size=(n, 40))
-            chol = median_seconds(lambda: linalg.guarded_cholesky(K, shift=1e-2), args.reps)
+            chol = median_time(lambda: linalg.guarded_cholesky(K, shift=1e-2), args.reps)
             lwork = int(scipy.linalg.lapack.dsytrd_lwork(n, lower=1)[0])
-            sytrd = median_seconds(lambda: scipy.linalg.lapack.dsytrd(K, lower=1, lwork=lwork), args.reps)
+            sytrd = median_time(lambda: scipy.linalg.lapack.dsytrd(K, lower=1, lwork=lwork), args.reps)
             print(f"n={n}: dpotrf {chol:.3f} s (1.00); dsytrd {sytrd:.3f} s ({sytrd / chol:.2f})")
             for kd in args.bandwidths:
                 form = ShiftedBand(K, bandwidth=kd)
-                red = median_seconds(lambda: ShiftedBand(K, bandwidth=kd), args.reps)
-                shift = median_seconds(lambda: form.factor(1e-2).solve_lower(Y), args.reps)
-                even = red / max(chol - shift, 1e-12)
+                red = median_time(lambda: ShiftedBand(K, bandwidth=kd), args.reps)
+                shift = median_time(lambda: form.factor(1e-2).solve_lower(Y), args.reps)
+                even = f"from {int(np.ceil(red / (chol - shift)))} shifts" if shift < chol else "never"
                 ld, q = accuracy(form, K, Y)
                 print(f"  sy2sb kd={form.kd}: form {red:.3f} s ({red / chol:.2f}), per shift {shift:.4f} s "
-                      f"({shift / chol:.3f}); beats one Cholesky per shift from {int(np.ceil(even))} shifts; "
+                      f"({shift / chol:.3f}); beats one Cholesky per shift {even}; "
                       f"rel. error ln|K+sI| {ld:.1e}, quadratic forms {q:.1e}")
 
 

@@ -32,10 +32,10 @@ import numpy as np
 from gpcore import kernels as _kernels
 from gpcore.likelihood import profiled_log_likelihood_from_whitened
 from gpcore.linalg import CholeskyError, guarded_cholesky
-from gpcore.shifted_band import ShiftedBand
 from gpcore.metrics import clamped_values, log_values, rmse_where_defined
 from gpcore.metrics import rmse as _rmse
 from gpcore.regression import check_mean, whitened_residuals
+from gpcore.shifted_band import ShiftedBand
 from gpcore.sphere import chordal_distances
 
 from .datasets import Datasets
@@ -57,12 +57,7 @@ RMSE_FIELDS = ("rmse", "rmse_sa", "rmse_clamped", "rmse_log")
 #: noise ratios at one ``v`` from which the evaluator shares one band form: a reduction costs several
 #: Choleskys, more when two jobs share the machine (it is more memory-bound than the Cholesky), so
 #: only the longer rows pay (measured at N = 1000-4000: README, "How long it takes")
-_BAND_MIN_POINTS = 6
-
-
-def default_band_min_points(n: int) -> int:
-    """Noise ratios at one ``v`` from which the evaluator shares one band form, at ``n`` samples (the same at every n measured)."""
-    return _BAND_MIN_POINTS
+DEFAULT_BAND_MIN_POINTS = 6
 
 
 # ------------------------------------------------------------------ evaluation
@@ -141,12 +136,12 @@ class SharedEvaluator:
     cache_bytes : float
         Largest memory for the cached cross distances (``8 P n`` bytes per
         distinct rotation); beyond it they are recomputed block by block.
-    band_min_points : int or None
+    band_min_points : int
         A ``v`` asked at this many noise ratios or more in one call is reduced
         once to a band matrix (:class:`gpcore.shifted_band.ShiftedBand`) and
         each noise ratio then costs a band Cholesky plus the half solves;
-        below it, one guarded Cholesky per point. ``None`` (the default) takes
-        :func:`default_band_min_points` of the sample count.
+        below it, one guarded Cholesky per point (default
+        :data:`DEFAULT_BAND_MIN_POINTS`).
 
     Counters: ``factorizations`` (guarded Choleskys), ``band_forms``,
     ``shift_factors`` (noise ratios factored from a band form),
@@ -156,13 +151,13 @@ class SharedEvaluator:
     eq 25 and ``alpha`` solves, RMSE passes.
     """
 
-    def __init__(self, kernel: str, data: Datasets, mean="gls", cache_bytes=3e9, band_min_points=None):
+    def __init__(self, kernel: str, data: Datasets, mean="gls", cache_bytes=3e9,
+                 band_min_points=DEFAULT_BAND_MIN_POINTS):
         self.param = _kernels.HYPER_NAMES[_kernels.check_kernel_name(kernel)]
         self.kernel_name, self.data, self.mean = kernel, data, check_mean(mean)
-        if band_min_points is None:
-            band_min_points = default_band_min_points(data.n)
-        if isinstance(band_min_points, bool) or int(band_min_points) != band_min_points or band_min_points < 1:
-            raise ValueError(f"band_min_points must be an integer >= 1 or None, got {band_min_points!r}")
+        if not isinstance(band_min_points, (int, np.integer)) or isinstance(band_min_points, bool) \
+                or band_min_points < 1:
+            raise ValueError(f"band_min_points must be an integer >= 1, got {band_min_points!r}")
         self.band_min_points = int(band_min_points)
         self.distances = chordal_distances(data.X)
         self.factorizations = self.band_forms = self.shift_factors = 0

@@ -11,12 +11,17 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 
 
-def test_bench_learning_runs_and_its_verdict_follows_its_figures():
-    res = subprocess.run(
-        [sys.executable, str(ROOT / "benchmarks/bench_learning.py"), "--n", "80", "--rotations", "1",
-         "--sk-datasets", "2", "--grid", "5", "--levels", "2"],
-        capture_output=True, text=True, timeout=600, cwd=ROOT)
+def run_benchmark(script, *args):
+    """The benchmark's completed process (stdout captured), asserted to have exited 0."""
+    res = subprocess.run([sys.executable, str(ROOT / "benchmarks" / script), *args],
+                         capture_output=True, text=True, timeout=600, cwd=ROOT)
     assert res.returncode == 0, res.stderr[-3000:]
+    return res
+
+
+def test_bench_learning_runs_and_its_verdict_follows_its_figures():
+    res = run_benchmark("bench_learning.py", "--n", "80", "--rotations", "1",
+                        "--sk-datasets", "2", "--grid", "5", "--levels", "2")
     verdicts = [ln for ln in res.stdout.splitlines() if ln.startswith("N = ")]
     assert len(verdicts) == 1, res.stdout
     m = re.match(r"N = 80: ([\d.]+)x faster, worst likelihood gap ([-+\d.na]+) nats -> target (met|NOT met)",
@@ -27,11 +32,8 @@ def test_bench_learning_runs_and_its_verdict_follows_its_figures():
 
 
 def test_bench_float32_runs_and_reports_every_box_point():
-    res = subprocess.run(
-        [sys.executable, str(ROOT / "benchmarks/bench_float32.py"), "--n", "60", "--rotations", "1", "--reps", "1",
-         "--kernels", "ks", "kgd"],
-        capture_output=True, text=True, timeout=600, cwd=ROOT)
-    assert res.returncode == 0, res.stderr[-3000:]
+    res = run_benchmark("bench_float32.py", "--n", "60", "--rotations", "1", "--reps", "1",
+                        "--kernels", "ks", "kgd")
     assert re.search(r"N = 60, 8 datasets; Cholesky dpotrf [\d.]+ s, spotrf [\d.]+ s \(ratio [\d.]+x\)", res.stdout)
     rows = [ln for ln in res.stdout.splitlines() if re.match(r"\s+\d", ln)]
     assert len(rows) == 8, res.stdout  # 4 hyperparameter values per kernel
@@ -40,11 +42,8 @@ def test_bench_float32_runs_and_reports_every_box_point():
 
 
 def test_bench_learning_cache_runs_and_reuses_every_unchanged_dataset_bit_for_bit():
-    res = subprocess.run(
-        [sys.executable, str(ROOT / "benchmarks/bench_learning_cache.py"), "--n", "80", "--rotations", "1",
-         "--kernels", "ks", "--width", "64", "--eval", "16", "--grid", "4", "--levels", "2"],
-        capture_output=True, text=True, timeout=600, cwd=ROOT)
-    assert res.returncode == 0, res.stderr[-3000:]
+    res = run_benchmark("bench_learning_cache.py", "--n", "80", "--rotations", "1",
+                        "--kernels", "ks", "--width", "64", "--eval", "16", "--grid", "4", "--levels", "2")
     changed = [ln for ln in res.stdout.splitlines() if "one scene changed" in ln]
     assert len(changed) == 3, res.stdout  # isolate none, scene, dataset
     for ln in changed:
@@ -54,11 +53,8 @@ def test_bench_learning_cache_runs_and_reuses_every_unchanged_dataset_bit_for_bi
 
 
 def test_bench_shifted_band_runs_and_its_band_form_matches_the_cholesky():
-    res = subprocess.run(
-        [sys.executable, str(ROOT / "benchmarks/bench_shifted_band.py"), "--n", "200", "--bandwidths", "8", "32",
-         "--reps", "1"],
-        capture_output=True, text=True, timeout=600, cwd=ROOT)
-    assert res.returncode == 0, res.stderr[-3000:]
+    res = run_benchmark("bench_shifted_band.py", "--n", "200", "--bandwidths", "8", "32",
+                        "--reps", "1")
     assert re.search(r"n=200: dpotrf [\d.]+ s \(1\.00\); dsytrd [\d.]+ s \([\d.]+\)", res.stdout), res.stdout
     rows = re.findall(r"sy2sb kd=(\d+): .* rel\. error ln\|K\+sI\| ([\d.e+-]+), quadratic forms ([\d.e+-]+)",
                       res.stdout)
@@ -68,11 +64,8 @@ def test_bench_shifted_band_runs_and_its_band_form_matches_the_cholesky():
 
 
 def test_bench_band_threshold_runs_both_thresholds_to_the_same_optima():
-    res = subprocess.run(
-        [sys.executable, str(ROOT / "benchmarks/bench_band_threshold.py"), "--n", "80", "--rotations", "1",
-         "--kernels", "ks", "kgd", "--thresholds", "1", "100", "--grid", "4", "--levels", "1"],
-        capture_output=True, text=True, timeout=600, cwd=ROOT)
-    assert res.returncode == 0, res.stderr[-3000:]
+    res = run_benchmark("bench_band_threshold.py", "--n", "80", "--rotations", "1",
+                        "--kernels", "ks", "kgd", "--thresholds", "1", "100", "--grid", "4", "--levels", "1")
     rows = re.findall(r"band_min_points (\d+), (\w+): .* (\d+) Choleskys, (\d+) band forms serving (\d+) shifts, "
                       r"largest \|d ln p\| against band_min_points 1: ([\d.e+-]+) nats", res.stdout)
     assert sorted((int(t), k) for t, k, *_ in rows) == [(1, "kgd"), (1, "ks"), (100, "kgd"), (100, "ks")], res.stdout

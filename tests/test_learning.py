@@ -406,12 +406,12 @@ def test_band_form_rows_equal_one_cholesky_per_point(monkeypatch):
     np.testing.assert_allclose([p.ll for p in c], [p.ll for p in a], rtol=1e-12)
 
 
-def test_band_min_points_follows_n_and_rejects_bad_values():
-    from gpstudy.evaluator import default_band_min_points
+def test_band_min_points_has_its_default_and_rejects_bad_values():
+    from gpstudy.evaluator import DEFAULT_BAND_MIN_POINTS
 
     data, _ = _datasets()
-    assert SharedEvaluator("kp1", data).band_min_points == default_band_min_points(data.n)
-    assert all(default_band_min_points(n) >= 2 for n in (100, 1000, 4000))  # one shift never pays a form
+    assert SharedEvaluator("kp1", data).band_min_points == DEFAULT_BAND_MIN_POINTS
+    assert DEFAULT_BAND_MIN_POINTS >= 2  # one shift never pays a form
     for bad in (0, 2.5, True, "3"):
         with pytest.raises((ValueError, TypeError), match="band_min_points"):
             SharedEvaluator("kp1", data, band_min_points=bad)
