@@ -13,6 +13,12 @@ whose meaning the ``comparison`` column gives:
 
 - ``absolute``: reproduced when ``|ours - paper| <= tolerance``;
 - ``relative``: reproduced when ``|ours - paper| <= tolerance * |paper|``;
+
+  a value exactly one tolerance away counts as within it whatever the float
+  rounding of the difference (``0.4 - 0.3`` is ``0.10000000000000003``): the
+  bound carries a slack of :data:`BOUND_RTOL` of the numbers compared, so a
+  grid value such as a Table 3 support of 0.5 against the paper's 0.4 +- 0.1
+  is judged by the rule, not by the last bit;
 - ``greater``:  reproduced when ``ours > paper + tolerance`` (a claim that ours
   exceeds a bound, e.g. a speed-up above 1).
 
@@ -45,6 +51,7 @@ __all__ = [
     "CLAIM_COLUMNS",
     "COMPARISONS",
     "OUTCOMES",
+    "BOUND_RTOL",
     "TIE_LEVEL",
     "TIE_MARGIN",
     "VERDICTS",
@@ -68,6 +75,7 @@ VERDICTS = ("reproduced", "differs", "tie", "not evaluated")
 OUTCOMES = ("holds", "reversed", "tie")  # of one case of an ordering claim
 TIE_LEVEL = 0.05  # two-sided level of the paired t test of an ordering case
 TIE_MARGIN = 0.01  # a mean paired difference below this fraction of the compared values is a tie
+BOUND_RTOL = 1e-12  # slack of the |ours - paper| <= bound test, relative to the numbers compared (rounding only)
 DISPLAY_DIGITS = 4  # significant digits of paper and reproduced values in the Markdown manifest
 
 
@@ -93,7 +101,8 @@ def verdict(paper: float, reproduced: float, tolerance: float, comparison: str) 
         ok = reproduced > paper + tolerance
     else:
         bound = tolerance * abs(paper) if comparison == "relative" else tolerance
-        ok = abs(reproduced - paper) <= bound
+        slack = BOUND_RTOL * max(abs(paper), abs(reproduced), bound)
+        ok = math.isfinite(reproduced) and abs(reproduced - paper) <= bound + slack
     return "reproduced" if ok else "differs"
 
 

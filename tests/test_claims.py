@@ -28,6 +28,18 @@ def test_absolute_comparison():
     assert verdict(1.0, 1.0, 0.0, "absolute") == "reproduced"  # an indicator that must equal 1
     assert verdict(1.0, 0.0, 0.0, "absolute") == "differs"
     assert verdict(3.0, math.inf, 0.15, "absolute") == "differs"  # a value, but infinitely far
+    assert verdict(3.0, -math.inf, 0.15, "relative") == "differs"
+
+
+def test_a_value_exactly_one_tolerance_away_is_within_it_whatever_the_rounding():
+    # 0.4 - 0.3 rounds to 0.10000000000000003 and 0.5 - 0.4 to 0.09999999999999998: both are the bound
+    assert 0.4 - 0.3 > 0.1 and 0.5 - 0.4 < 0.1
+    for paper, ours in ((0.3, 0.4), (0.4, 0.5), (0.4, 0.3), (0.5, 0.4), (0.6, 0.7)):
+        assert verdict(paper, ours, 0.1, "absolute") == "reproduced"
+    assert verdict(0.4, 0.4 * 1.25, 0.25, "relative") == "reproduced"
+    # the slack is rounding only: a millionth beyond the bound still differs
+    assert verdict(0.3, 0.400001, 0.1, "absolute") == "differs"
+    assert verdict(1000.0, 1250.001, 0.25, "relative") == "differs"
 
 
 def test_relative_comparison_scales_with_the_paper_value():
