@@ -32,6 +32,7 @@ import platform
 import statistics
 import time
 from functools import partial
+from pathlib import Path
 
 import numpy as np
 import scipy.optimize
@@ -53,7 +54,11 @@ from .sklearn_reference import coarse_start, sklearn_fit
 __all__ = [
     "SH_METHODS",
     "Repeats",
+    "LOOP_COUNT",
+    "REFERENCE_N",
     "cholesky_seconds",
+    "interpreter_seconds",
+    "machine_reference",
     "continuous_optimum",
     "learning_rows",
     "machine_info",
@@ -106,13 +111,60 @@ def cholesky_seconds(n: int, repeats: Repeats) -> float:
     return median_seconds(factor, repeats)[0]
 
 
+#: additions of the pure-Python reference loop
+LOOP_COUNT = 10**7
+
+
+def interpreter_seconds(repeats: Repeats, count: int = LOOP_COUNT) -> float:
+    """A second reference: median time of a pure-Python loop of ``count`` integer additions.
+
+    Many jobs spend their time in the interpreter and in numpy's element-wise
+    passes rather than in BLAS; between two machines this moves apart from the
+    Cholesky reference (a core without turbo runs a Cholesky at its nominal
+    flop rate but the interpreter slower), so a run's timings need both.
+    """
+    def loop():
+        total = 0
+        for i in range(count):
+            total += i
+        return total
+    return median_seconds(loop, repeats)[0]
+
+
+#: size of the reference Cholesky of a run's job table (the learning jobs' largest N at paper scale)
+REFERENCE_N = 4000
+
+
+def machine_reference(repeats: Repeats, n: int = REFERENCE_N) -> dict:
+    """The reference operations of a run and the machine they ran on.
+
+    Keys ``cholesky_n``, ``cholesky_s`` (:func:`cholesky_seconds`),
+    ``python_loop_count``, ``python_loop_s`` (:func:`interpreter_seconds`) and
+    ``machine`` (:func:`machine_info`).
+    """
+    return {"cholesky_n": int(n), "cholesky_s": cholesky_seconds(n, repeats), "python_loop_count": LOOP_COUNT,
+            "python_loop_s": interpreter_seconds(repeats), "machine": machine_info()}
+
+
 def machine_info() -> dict:
     """Cores, CPU, and the BLAS libraries with their thread counts as :func:`threadpoolctl.threadpool_info` sees them."""
     blas = [{"vendor": p.get("internal_api"), "threads": p.get("num_threads"), "version": p.get("version")}
             for p in threadpool_info() if p.get("user_api") == "blas"]
     return {"cores": os.cpu_count(), "usable_cores": len(os.sched_getaffinity(0)),
-            "cpu": platform.processor() or platform.machine(), "python": platform.python_version(),
+            "cpu": _cpu_model(), "python": platform.python_version(),
             "numpy": np.__version__, "blas": blas}
+
+
+def _cpu_model() -> str:
+    """The CPU's model name and clock from ``/proc/cpuinfo`` where there is one, else what :mod:`platform` says."""
+    try:
+        lines = Path("/proc/cpuinfo").read_text(encoding="utf-8", errors="replace").splitlines()
+    except OSError:
+        lines = []
+    fields = dict(line.split(":", 1) for line in lines if ":" in line)
+    fields = {k.strip(): v.strip() for k, v in fields.items()}
+    name = fields.get("model name") or platform.processor() or platform.machine()
+    return f"{name} at {float(fields['cpu MHz']):.0f} MHz" if "cpu MHz" in fields else name
 
 
 def run_info(threads: int, repeats: dict, seconds: float) -> dict:

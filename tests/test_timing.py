@@ -52,6 +52,13 @@ def test_machine_line_states_cores_and_blas():
     assert timing.cholesky_seconds(50, FAST) > 0
 
 
+def test_machine_reference_times_both_reference_operations():
+    ref = timing.machine_reference(FAST, n=50)
+    assert ref["cholesky_n"] == 50 and ref["python_loop_count"] == timing.LOOP_COUNT
+    assert ref["cholesky_s"] > 0 and ref["python_loop_s"] > 0 and ref["machine"]["cores"] >= 1
+    assert timing.interpreter_seconds(FAST, count=10) > 0
+
+
 # ----------------------------------------------------------------------------- SH
 def test_sh_errors_are_those_of_the_sh_study():
     (c1, f1), (c2, f2) = _band_limited(3), _band_limited(4)
@@ -139,6 +146,18 @@ def test_job_table_reads_every_benchmark_file_and_sums_the_run(tmp_path):
     assert totals == {"jobs": 3, "wall_s": pytest.approx(20.1), "peak_rss_mb": 500.0}
     md = job_benchmarks.job_markdown(table, totals, "job_benchmarks")
     assert "3 jobs, 20.1 s" in md and "(job_benchmarks) is absent" in md
+    ref = {"cholesky_n": 4000, "cholesky_s": 0.5, "python_loop_count": 10**7, "python_loop_s": 2.0,
+           "machine": {"cpu": "Some CPU at 2400 MHz", "cores": 2}}
+    md = job_benchmarks.job_markdown(table, totals, "job_benchmarks", ref)
+    # 20.1 s of job time = 40 Choleskys of 0.5 s = 10 loops of 2 s
+    assert "n = 4000 in 0.500 s" in md and "is 40 such Choleskys, or 10 such loops" in md and "Some CPU" in md
+    per_rule = job_benchmarks.rule_totals(table)
+    assert per_rule.to_dict("list") == {"rule": ["learn", "claims"], "jobs": [2, 1], "wall_s": [20.0, 0.1],
+                                        "max_rss_mb": [500.0, pytest.approx(float("nan"), nan_ok=True)]}
+    assert md.index("## Per rule") < md.index("## Every job")
+    for bad in (0.0, float("nan"), None):
+        with pytest.raises(ValueError, match="machine reference: cholesky_s must be a positive number"):
+            job_benchmarks.reference_text(totals, {**ref, "cholesky_s": bad})
     (tmp_path / "learn" / "bad.tsv").write_text("x\ty\n1\t2\n")
     with pytest.raises(ValueError, match="bad.tsv: not a Snakemake benchmark file"):
         job_benchmarks.job_table(tmp_path)
@@ -162,8 +181,11 @@ def test_smoke_workflow_writes_the_timing_report_and_the_job_table(tmp_path):
     md = (tmp_path / "reports/timing.md").read_text()
     assert "BLAS" in md and "1 BLAS thread(s)" in md
     jobs = pd.read_csv(tmp_path / "reports/job_benchmarks.csv")
-    assert {"sh_errors", "learn", "claims"} <= set(jobs["rule"]) and "job_benchmarks" not in set(jobs["rule"])
+    assert {"sh_errors", "learn", "claims", "machine_reference"} <= set(jobs["rule"])
+    assert "job_benchmarks" not in set(jobs["rule"])
     assert (jobs["wall_s"] >= 0).all()
+    md = (tmp_path / "reports/job_benchmarks.md").read_text()
+    assert "Reference operations of this run" in md and "such Choleskys" in md
 
 
 def _dry_run_rules(tmp_path, targets, config=None):

@@ -431,6 +431,9 @@ PEAKS = {
     "stress_report": Peak(141, 2),
     # estimated: reads a few hundred small TSV files
     "job_benchmarks": Peak(130, 5),
+    # measured by hand (2026-12-21, /usr/bin/time, machine loaded by three other processes): an n = 4000
+    # matrix and six factorisations of it, five 10^7-addition loops
+    "machine_reference": Peak(490, 17),
     # timing_*: measured on their own target (`make timing`, the schema's defaults on config.yaml's scenes, 1 BLAS
     # thread, loaded machine: mean load 66 %), not in the paper run; timing_sh's n = 8000 holds K, its factor and T
     "timing_sh": Peak(1195, 168),

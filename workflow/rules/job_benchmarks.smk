@@ -7,9 +7,29 @@
 JOB_BENCHMARK_INPUTS = list(ALL_TARGETS)
 
 
+# The run's reference operations (gpstudy.timing.machine_reference): the job time in their units
+# travels between machines. One BLAS thread, like the jobs it stands for; the median of 5.
+rule machine_reference:
+    output:
+        json="results/machine_reference.json",
+    params:
+        repeats=5,
+    log:
+        "logs/machine_reference/machine_reference.log",
+    benchmark:
+        "results/benchmarks/machine_reference/machine_reference.tsv"
+    threads: 1
+    resources:
+        mem_mb=peak_mem_mb("machine_reference"),
+        runtime=peak_runtime("machine_reference"),
+    script:
+        "../scripts/machine_reference.py"
+
+
 rule job_benchmarks:
     input:
         JOB_BENCHMARK_INPUTS,
+        reference="results/machine_reference.json",
     output:
         csv="reports/job_benchmarks.csv",
         md="reports/job_benchmarks.md",
