@@ -10,11 +10,11 @@ grid: the plain (the paper's) and the solid-angle-weighted RMSE, the clamped
 RMSE (:func:`gpcore.metrics.clamped_rmse`) and the log RMSE
 (:func:`gpcore.metrics.log_rmse`), the last two with each dataset's scene
 scales (``Datasets.clamp``, ``Datasets.log_floor``). The chordal distance
-matrix is computed once; ``K(v)`` once per ``v`` of a batch.
+matrix is computed once, when the first kernel matrix needs it; ``K(v)`` once per ``v`` of a batch.
 
 Reconstruction in the base frame: dataset ``(s, r)`` observes ``f_s(R_r x_i)``,
 so its eq 13 prediction at a world pixel ``p`` is ``f_c + k(R_r^T p, X) alpha``.
-The cross distances ``|R_r^T p - x_i|`` are cached once per distinct rotation
+The cross distances ``|R_r^T p - x_i|`` are cached once per distinct rotation, at the first RMSE pass
 (unless they would exceed ``cache_bytes``; then they are recomputed per block);
 the cross kernel is evaluated in cache-sized row blocks, once per ``v`` and
 rotation, and applied to the ``alpha`` of every scene and noise ratio of that
@@ -159,7 +159,7 @@ class SharedEvaluator:
                 or band_min_points < 1:
             raise ValueError(f"band_min_points must be an integer >= 1, got {band_min_points!r}")
         self.band_min_points = int(band_min_points)
-        self.distances = chordal_distances(data.X)
+        self._distances = None
         self.factorizations = self.band_forms = self.shift_factors = 0
         self.band_fallbacks = self.rmse_passes = 0
         self._timer = _StepTimer(STEPS)
@@ -176,13 +176,27 @@ class SharedEvaluator:
                     self._groups.append([d])
         # world pixels p in the base frame of each rotation: rows of P @ R are (R^T p)^T
         self._pixels = [data.eval_dirs @ R[m[0]] for m in self._groups]
-        cache = 8.0 * data.n * sum(len(p) for p in self._pixels) <= cache_bytes
-        self._cross = [chordal_distances(p, data.X) if cache else None for p in self._pixels]
+        self._cache_cross = 8.0 * data.n * sum(len(p) for p in self._pixels) <= cache_bytes
+        self._cross = None
         # the references as the clamped and the log RMSE compare them: fixed, so transformed once
         self._references = {}
         if data.has_rmse:
             self._references = {"rmse": data.reference, "rmse_clamped": clamped_values(data.reference, data.clamp),
                                 "rmse_log": log_values(data.reference, data.log_floor)}
+
+    @property
+    def distances(self) -> np.ndarray:
+        """``|x_i - x_j|`` of the base set, computed at the first kernel matrix (an evaluator that only
+        keys a learning cache, or hands its work to a subset of its columns, never pays for it)."""
+        if self._distances is None:
+            self._distances = chordal_distances(self.data.X)
+        return self._distances
+
+    def _cross_distances(self) -> list:
+        """Per rotation group, ``|R^T p - x_i|`` (cached at the first RMSE pass), or ``None`` beyond ``cache_bytes``."""
+        if self._cross is None:
+            self._cross = [chordal_distances(p, self.data.X) if self._cache_cross else None for p in self._pixels]
+        return self._cross
 
     def kernel(self, v: float) -> _kernels.Kernel:
         return _kernels.make(self.kernel_name, **{self.param: v})
@@ -279,7 +293,7 @@ class SharedEvaluator:
         data, keys = self.data, list(alphas)
         D = data.targets.shape[1]
         errors = {(i, f): np.empty(D) for i in keys for f in RMSE_FIELDS}
-        for members, pixels, cross in zip(self._groups, self._pixels, self._cross):
+        for members, pixels, cross in zip(self._groups, self._pixels, self._cross_distances()):
             A = np.concatenate([alphas[i][0][:, members] for i in keys], axis=1)
             if cross is None:
                 pred = _kernels.kernel_matrix(kern, pixels, data.X, right=A, block_elements=_PRODUCT_BLOCK)

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 from threadpoolctl import threadpool_limits
 
+from gpcore.sphere import chordal_distances
 from gpstudy.datasets import Datasets
 from gpstudy.evaluator import SharedEvaluator
 from gpstudy.learning import CRITERIA, learn
@@ -84,6 +85,16 @@ def test_a_changed_scene_is_searched_again_and_the_others_are_reused_bit_for_bit
     assert _of(rerun.records, "tilt") != _of(first.records, "tilt")
     assert [(r["criterion"], r["scene"], r["r"]) for r in rerun.records] == \
         [(r["criterion"], r["scene"], r["r"]) for r in first.records]
+
+
+def test_the_evaluator_that_hands_its_search_to_a_subset_builds_no_distance_matrix(data, filled):
+    """Its distance matrices are built at first use, so a rerun holds only the subset's (half the memory at N = 4000)."""
+    cache, _ = filled
+    ev = SharedEvaluator("kp0", _changed(data, "tilt"))
+    learn(ev, cache=cache, **SETTINGS)
+    assert ev._distances is None and ev._cross is None and ev.factorizations == ev.rmse_passes == 0
+    # at first use they are what an eager build gives, so no value depends on when they were built
+    np.testing.assert_array_equal(SharedEvaluator("kp0", data).distances, chordal_distances(data.X))
 
 
 def test_an_isolated_scene_searched_again_reaches_exactly_what_a_fresh_learn_reaches(data, tmp_path):
