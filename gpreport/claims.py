@@ -59,6 +59,7 @@ __all__ = [
     "claim_row",
     "claims_frame",
     "claims_markdown",
+    "near_bound",
     "ordering_claim_row",
     "outcome_counts_text",
     "paired_order",
@@ -249,20 +250,49 @@ def tolerance_text(tolerance: float, comparison: str) -> str:
     raise ValueError(f"comparison must be one of {COMPARISONS}, got {comparison!r}")
 
 
+def near_bound(claims: pd.DataFrame) -> pd.Series:
+    """True where a decided verdict lies within one ``spread`` (standard error) of its tolerance bound.
+
+    For an ``absolute`` or ``relative`` claim judged ``reproduced`` or
+    ``differs`` with a finite spread: ``| |ours - paper| - bound | < spread``.
+    A shift of ``reproduced`` smaller than its own standard error would turn
+    such a verdict, so it is not settled by the data (another set of rotations,
+    or rounding on another machine where a search ends on a bound, can move
+    it); the Markdown manifest marks it.
+    """
+    if not len(claims):
+        return pd.Series([], dtype=bool)
+    paper, ours = claims["paper"].astype(float), claims["reproduced"].astype(float)
+    tol, spread = claims["tolerance"].astype(float), pd.to_numeric(claims["spread"], errors="coerce")
+    bound = np.where(claims["comparison"] == "relative", tol * paper.abs(), tol)
+    near = ((ours - paper).abs() - bound).abs() < spread
+    decided = claims["verdict"].isin(["reproduced", "differs"]) & claims["comparison"].isin(["absolute", "relative"])
+    return (near & decided & spread.notna()).astype(bool)
+
+
 def claims_markdown(claims: pd.DataFrame) -> str:
     """The manifest as Markdown: a verdict count, then one row per claim (values to 4 significant digits).
 
-    ``spread`` is the standard error of ``reproduced`` and ``n`` its number of cases.
+    ``spread`` is the standard error of ``reproduced`` and ``n`` its number of cases. A verdict
+    within one spread of its bound (:func:`near_bound`) is marked ``(within 1 SE of the bound)``
+    and counted under the summary line.
     """
     counts = claims["verdict"].value_counts().to_dict() if len(claims) else {}
     head = ", ".join(f"{counts.get(v, 0)} {v}" for v in VERDICTS)
+    near = near_bound(claims)
+    close = claims.loc[near, "verdict"].value_counts().to_dict() if len(claims) else {}
     cols = ["claim", "source", "paper", "reproduced", "spread", "n", "tolerance", "verdict", "note"]
     lines = ["# Claims of Marques et al. 2022 checked by this reproduction", "", f"{len(claims)} claims: {head}.", "",
+             f"{int(near.sum())} of the decided verdicts ({close.get('reproduced', 0)} reproduced, "
+             f"{close.get('differs', 0)} differs) lie within one standard error (spread) of their tolerance "
+             "bound, marked below: a shift of the reproduced value smaller than its own spread would turn "
+             "them, so the data do not settle them.", "",
              "| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
-    for _, row in claims.iterrows():
+    for (_, row), close_call in zip(claims.iterrows(), near):
         n = "" if pd.isna(row["n_cases"]) else str(int(row["n_cases"]))
         cells = [str(row["claim"]), str(row["source"]), _number(row["paper"]), _number(row["reproduced"]),
-                 _number(row["spread"]), n, tolerance_text(float(row["tolerance"]), row["comparison"]), str(row["verdict"]),
+                 _number(row["spread"]), n, tolerance_text(float(row["tolerance"]), row["comparison"]),
+                 str(row["verdict"]) + (" (within 1 SE of the bound)" if close_call else ""),
                  "" if pd.isna(row.get("note")) else str(row["note"])]
         lines.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
     return "\n".join(lines) + "\n"

@@ -12,6 +12,7 @@ from gpreport.claims import (
     claim_row,
     claims_frame,
     claims_markdown,
+    near_bound,
     ordering_claim_row,
     paired_order,
     read_claims,
@@ -210,6 +211,26 @@ def test_ordering_claim_row_verdicts():
     assert ordering_claim_row("c", "s", [])["verdict"] == "not evaluated"
     with pytest.raises(ValueError, match="unknown outcome"):
         ordering_claim_row("c", "s", ["holds", "maybe"])
+
+
+def test_verdicts_within_one_standard_error_of_their_bound_are_marked_and_counted():
+    rows = [
+        claim_row("close_in", "s", 0.4, 0.48, 0.1, "absolute", spread=0.05),    # |0.08 - 0.1| < 0.05
+        claim_row("close_out", "s", 0.4, 0.53, 0.1, "absolute", spread=0.05),   # |0.13 - 0.1| < 0.05
+        claim_row("settled", "s", 0.4, 0.41, 0.1, "absolute", spread=0.05),     # |0.01 - 0.1| > 0.05
+        claim_row("rel", "s", 2.0, 2.45, 0.25, "relative", spread=0.1),         # bound 0.5: |0.45 - 0.5| < 0.1
+        claim_row("no_spread", "s", 0.4, 0.5, 0.1, "absolute"),                 # NaN spread: not marked
+        claim_row("greater", "s", 1.0, 1.01, 0.0, "greater", spread=1.0),       # one-sided: not marked
+        ordering_claim_row("all_ties", "s", ["tie", "tie"]),                    # a tie is no decided verdict
+    ]
+    claims = claims_frame(rows)
+    assert near_bound(claims).tolist() == [True, True, False, True, False, False, False]
+    md = claims_markdown(claims)
+    assert "3 of the decided verdicts (2 reproduced, 1 differs) lie within one standard error" in md
+    assert md.count("(within 1 SE of the bound)") == 3
+    assert "| settled | s | 0.4 | 0.41 | 0.05 |  | ± 0.1 | reproduced |  |" in md
+    assert "| close_out | s | 0.4 | 0.53 | 0.05 |  | ± 0.1 | differs (within 1 SE of the bound) |  |" in md
+    assert near_bound(claims_frame([])).tolist() == []
 
 
 def test_tie_counts_in_the_summary_line(tmp_path):
