@@ -93,6 +93,11 @@ def _check(paper, tolerance, comparison) -> None:
         raise ValueError(f"paper must be a finite number, got {paper!r}")
 
 
+def _bound(paper: float, tolerance: float, comparison: str) -> float:
+    """The largest ``|ours - paper|`` an ``absolute`` or ``relative`` claim allows (before rounding slack)."""
+    return tolerance * abs(paper) if comparison == "relative" else tolerance
+
+
 def verdict(paper: float, reproduced: float, tolerance: float, comparison: str) -> str:
     """``reproduced``/``differs`` by the ``comparison`` rule of the module docstring; NaN ours: ``not evaluated``."""
     _check(paper, tolerance, comparison)
@@ -101,7 +106,7 @@ def verdict(paper: float, reproduced: float, tolerance: float, comparison: str) 
     if comparison == "greater":
         ok = reproduced > paper + tolerance
     else:
-        bound = tolerance * abs(paper) if comparison == "relative" else tolerance
+        bound = _bound(paper, tolerance, comparison)
         slack = BOUND_RTOL * max(abs(paper), abs(reproduced), bound)
         ok = math.isfinite(reproduced) and abs(reproduced - paper) <= bound + slack
     return "reproduced" if ok else "differs"
@@ -263,8 +268,8 @@ def near_bound(claims: pd.DataFrame) -> pd.Series:
     if not len(claims):
         return pd.Series([], dtype=bool)
     paper, ours = claims["paper"].astype(float), claims["reproduced"].astype(float)
-    tol, spread = claims["tolerance"].astype(float), pd.to_numeric(claims["spread"], errors="coerce")
-    bound = np.where(claims["comparison"] == "relative", tol * paper.abs(), tol)
+    spread = pd.to_numeric(claims["spread"], errors="coerce")
+    bound = [_bound(p, float(t), c) for p, t, c in zip(paper, claims["tolerance"], claims["comparison"])]
     near = ((ours - paper).abs() - bound).abs() < spread
     decided = claims["verdict"].isin(["reproduced", "differs"]) & claims["comparison"].isin(["absolute", "relative"])
     return (near & decided & spread.notna()).astype(bool)

@@ -66,7 +66,8 @@ def reference_text(totals: dict, reference: dict) -> str:
     m = reference.get("machine", {})
     return (f"Reference operations of this run (one BLAS thread, timed by its `machine_reference` job while "
             f"other jobs ran): a float64 Cholesky of n = {n} in {chol:.3f} s, a pure-Python loop of "
-            f"{reference['python_loop_count']:.0e} additions in {loop:.3f} s, on {m.get('cpu', 'an unnamed CPU')} ({m.get('cores', '?')} cores). "
+            f"{reference['python_loop_count']:.0e} additions in {loop:.3f} s, on "
+            f"{m.get('cpu', 'an unnamed CPU')} ({m.get('cores', '?')} cores). "
             f"The job time is {totals['wall_s'] / chol:.0f} such Choleskys, or {totals['wall_s'] / loop:.0f} such "
             f"loops: compare runs on other machines in these units.")
 

@@ -88,7 +88,7 @@ def test_a_changed_scene_is_searched_again_and_the_others_are_reused_bit_for_bit
 
 
 def test_the_evaluator_that_hands_its_search_to_a_subset_builds_no_distance_matrix(data, filled):
-    """Its distance matrices are built at first use, so a rerun holds only the subset's (half the memory at N = 4000)."""
+    """Its distance matrices are built at first use: a rerun holds only the subset's (half the memory at N = 4000)."""
     cache, _ = filled
     ev = SharedEvaluator("kp0", _changed(data, "tilt"))
     learn(ev, cache=cache, **SETTINGS)
