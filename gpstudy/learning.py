@@ -59,7 +59,7 @@ unchanged and searches only the others, on an evaluator of their columns.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -133,38 +133,89 @@ class LatticeObjectives:
     evaluator computed the RMSEs (all of one prediction). ``points`` keeps the
     :class:`PointValues` of every point by lattice point; a point evaluated
     again without RMSEs keeps those it had.
+
+    RMSE rows (``rmse_step``, the RMSE searches' finest step in lattice units,
+    or ``None`` for none): an RMSE pass evaluates the cross kernel once per
+    ``v``, and the RMSE searches come back to a ``v`` in a later round for the
+    noise ratios next to the ones they asked (the ``+-`` steps of their
+    compass), which costs that ``v`` a second pass. So where a call's row of
+    one lattice ``v`` is long enough for a band form
+    (``evaluator.band_min_points`` points) and wants RMSEs, the call also
+    evaluates every noise ratio of that row on the RMSE lattice (indices
+    ``0, rmse_step, ...``; a band shift each, columns of the same pass). Those
+    extra points are kept in ``prefetched``, hidden from the search (its
+    memo, jumps and models see a point only once it asks for it), and served
+    from there when it does: a request without RMSE criteria gets the point's
+    likelihood alone, and its RMSEs stay hidden until a request asks for them.
+    ``prefetched_points`` and ``prefetch_served`` (RMSEs served) count them.
     """
 
-    def __init__(self, evaluator: SharedEvaluator, lattice: Lattice):
+    def __init__(self, evaluator: SharedEvaluator, lattice: Lattice, rmse_step: int | None = None):
         self.evaluator, self.lattice = evaluator, lattice
+        if rmse_step is not None and (int(rmse_step) != rmse_step or rmse_step < 1):
+            raise ValueError(f"rmse_step must be an integer >= 1 or None, got {rmse_step!r}")
+        self.rmse_step = None if rmse_step is None else int(rmse_step)
         self.points: dict = {}
+        self.prefetched: dict = {}
+        self.prefetched_points = self.prefetch_served = 0
 
     def hyperparameters(self, index) -> np.ndarray:
         """``(v, sn')`` of a lattice point (or ``(m, 2)`` of an ``(m, 2)`` array of them)."""
         return np.exp(self.lattice.coords(index))
 
     def __call__(self, requests) -> dict:
-        keys = list(requests)
-        xy = self.hyperparameters(np.array(keys))
-        asked = [bool(set(RMSE_CRITERIA) & set(requests[k])) for k in keys]
-        vals = self.evaluator.evaluate([tuple(p) for p in xy], asked)
         out = {}
+        for k in [k for k in requests if k in self.prefetched]:
+            if set(RMSE_CRITERIA) & set(requests[k]):
+                self._deliver(k, self.prefetched.pop(k), out)
+                self.prefetch_served += 1
+            else:  # its likelihood alone: the RMSEs stay hidden until a request asks for them
+                self._deliver(k, replace(self.prefetched[k], **dict.fromkeys(RMSE_FIELDS)), out)
+        keys = [k for k in requests if (k, "mle") not in out]
+        if not keys:
+            return out
+        asked = [bool(set(RMSE_CRITERIA) & set(requests[k])) for k in keys]
+        extra = self._row_prefetch(keys, asked)
+        xy = self.hyperparameters(np.array(keys + extra))
+        vals = self.evaluator.evaluate([tuple(p) for p in xy], asked + [True] * len(extra))
         for k, pv in zip(keys, vals):
-            old = self.points.get(k)
-            if old is not None and old.rmse is not None and pv.rmse is None:
-                for f in RMSE_FIELDS:
-                    setattr(pv, f, getattr(old, f))
-            self.points[k] = pv
-            out[(k, "mle")] = -pv.ll
-            if pv.rmse is not None:
-                for c in RMSE_CRITERIA:
-                    out[(k, c)] = getattr(pv, c)
+            self._deliver(k, pv, out)
+        self.prefetched.update(zip(extra, vals[len(keys):]))
+        self.prefetched_points += len(extra)
         return out
+
+    def _deliver(self, k, pv, out):
+        """Record ``pv`` as the values of point ``k`` and put its objectives in ``out``."""
+        old = self.points.get(k)
+        if old is not None and old.rmse is not None and pv.rmse is None:
+            for f in RMSE_FIELDS:
+                setattr(pv, f, getattr(old, f))
+        self.points[k] = pv
+        out[(k, "mle")] = -pv.ll
+        if pv.rmse is not None:
+            for c in RMSE_CRITERIA:
+                out[(k, c)] = getattr(pv, c)
+
+    def _row_prefetch(self, keys, asked) -> list:
+        """The RMSE-lattice points to add to a call: see the class docstring (none without ``rmse_step``)."""
+        if self.rmse_step is None:
+            return []
+        rows: dict = {}
+        for k, a in zip(keys, asked):
+            rows.setdefault(k[0], []).append((k[1], a))
+        known = set(keys) | set(self.points) | set(self.prefetched)
+        extra, top = [], int(self.lattice.size[1])
+        for iv, pts in rows.items():
+            if len(pts) >= self.evaluator.band_min_points and float(iv).is_integer():
+                near = sorted({j + d for j, a in pts if a for d in (-self.rmse_step, self.rmse_step)})
+                extra += [(iv, j) for j in near if 0 <= j <= top and float(j).is_integer() and (iv, j) not in known]
+        return list(dict.fromkeys(extra))
 
 
 def learn(evaluator: SharedEvaluator, criteria=CRITERIA, *, bounds=None, noise_ratio_bounds=(1e-3, 3.0),
           grid=5, levels=3, ftol=1e-6, flat_rtol=1e-8, white_noise_nats=3.0, max_rounds=200, jump=True,
-          isolate=None, polish=("mle",), polish_atol=0.01, cache=None, progress=None) -> LearningResult:
+          isolate=None, polish=("mle",), polish_atol=0.01, rmse_rows=True, cache=None,
+          progress=None) -> LearningResult:
     """Learn ``(v, sn')`` per dataset by each criterion, sharing every factorisation.
 
     ``criteria``: ``"mle"`` maximises eq 25, ``"rmse"`` minimises the plain pixel
@@ -194,7 +245,10 @@ def learn(evaluator: SharedEvaluator, criteria=CRITERIA, *, bounds=None, noise_r
     :class:`gpstudy.search.SearchOptions`), so that a scene's records do not
     depend on which other scenes are learned beside it, and ``"dataset"``
     isolates every dataset likewise (see :mod:`gpstudy.learning_cache` for why
-    the default shares). ``cache``
+    the default shares). ``rmse_rows``: evaluate the RMSE lattice of a band-form
+    row in the pass that one of its points asks for, and keep it for later
+    requests (:class:`LatticeObjectives`; the optima are the same, the RMSE
+    passes fewer; ``benchmarks/bench_rmse_rows.py``). ``cache``
     (:class:`gpstudy.learning_cache.LearningCache`): reuse the records of every
     dataset whose key is in it, search only the others (all their criteria)
     and store their records; ``meta["cache"]`` counts both.
@@ -208,6 +262,7 @@ def learn(evaluator: SharedEvaluator, criteria=CRITERIA, *, bounds=None, noise_r
         "bounds": box, "grid": [int(x) for x in lattice.grid], "levels": lv, "ftol": ftol,
         "flat_rtol": flat_rtol, "white_noise_nats": white_noise_nats, "max_rounds": int(max_rounds),
         "jump": bool(jump), "isolate": isolate, "polish": list(polish), "polish_atol": polish_atol,
+        "rmse_rows": bool(rmse_rows),
     }
     options = dict(ftol=ftol, max_rounds=max_rounds, jump=jump, flat_rtol=flat_rtol, polish=polish,
                    polish_atol=polish_atol, model_start=True, min_step={c: 2 ** (top - lv[c]) for c in criteria})
@@ -217,7 +272,8 @@ def learn(evaluator: SharedEvaluator, criteria=CRITERIA, *, bounds=None, noise_r
     # the searched datasets only: the solves and RMSE passes scale with the columns evaluated
     ev = evaluator if len(todo) in (0, D) else SharedEvaluator(
         name, data.subset(todo), mean=evaluator.mean, band_min_points=evaluator.band_min_points)
-    objectives = LatticeObjectives(ev, lattice)
+    rmse_steps = [options["min_step"][c] for c in criteria if c in RMSE_CRITERIA]
+    objectives = LatticeObjectives(ev, lattice, rmse_step=min(rmse_steps) if rmse_steps and rmse_rows else None)
     options["circles"] = _circles(ev.data, isolate)
     found, outcome, wall = _search(ev, objectives, lattice, criteria, range(len(todo)), options,
                                    white_noise_nats, progress)
@@ -227,7 +283,8 @@ def learn(evaluator: SharedEvaluator, criteria=CRITERIA, *, bounds=None, noise_r
     records = [reused[d][i] if d in reused else new[c, d] for i, c in enumerate(criteria) for d in range(D)]
     meta = {"kernel": name, "n": data.n, **settings,
             "final_step_ln": {c: (lattice.unit * options["min_step"][c]).tolist() for c in criteria},
-            **_run_meta(data, ev, outcome, wall, todo, len(reused), cache is not None)}
+            **_run_meta(data, ev, outcome, wall, todo, len(reused), cache is not None),
+            "rmse_prefetched_points": objectives.prefetched_points, "rmse_prefetch_served": objectives.prefetch_served}
     return LearningResult(records=records, meta=meta, points=objectives.points)
 
 

@@ -65,7 +65,7 @@ from .io import atomic_write_json
 __all__ = ["SEARCH_VERSION", "LearningCache", "dataset_keys"]
 
 #: version of the search and its records; part of every key (bump it when a record would change)
-SEARCH_VERSION = 2
+SEARCH_VERSION = 3
 
 _log = logging.getLogger(__name__)
 

@@ -428,3 +428,68 @@ def test_figure4_axes_hold_both_optima_inside_the_bounds():
         for r in recs:
             assert np.min(np.abs(np.log(axis) - np.log(r[key]))) < 1e-12  # each optimum is a grid line
         assert 21 <= len(axis) <= 23
+
+
+# ----------------------------------------------------------------------------- RMSE rows fetched in one pass
+def _row_objectives(data, rmse_step=2, band_min_points=3):
+    ev = SharedEvaluator("kp0", data, mean="gls", band_min_points=band_min_points)
+    lattice = Lattice((np.log(0.1), np.log(1e-3)), (np.log(3.0), np.log(2.0)), (4, 4), 2)  # indices 0..12
+    return ev, LatticeObjectives(ev, lattice, rmse_step=rmse_step)
+
+
+def test_an_rmse_row_is_fetched_in_its_pass_hidden_from_the_search_and_served_later(small):
+    data = small[0]
+    ev, obj = _row_objectives(data)
+    out = obj({(4, 0): {"rmse"}, (4, 4): {"mle"}, (4, 8): {"mle"}})
+    # only what was asked comes back, and only it is a point of the search
+    assert {k for k, _ in out} == {(4, 0), (4, 4), (4, 8)} and set(obj.points) == {(4, 0), (4, 4), (4, 8)}
+    assert sorted(obj.prefetched) == [(4, 2)] and obj.prefetched_points == 1  # the RMSE point's neighbours
+    passes, factors = ev.rmse_passes, ev.factorizations + ev.shift_factors
+    later = obj({(4, 2): {"rmse_clamped"}})
+    assert ev.rmse_passes == passes and ev.factorizations + ev.shift_factors == factors  # nothing evaluated
+    assert obj.prefetch_served == 1 and (4, 2) in obj.points and (4, 2) not in obj.prefetched
+    fresh = SharedEvaluator("kp0", data, mean="gls").evaluate([tuple(obj.hyperparameters((4, 2)))], [True])[0]
+    np.testing.assert_allclose(later[((4, 2), "rmse_clamped")], fresh.rmse_clamped, rtol=1e-9)
+    np.testing.assert_allclose(later[((4, 2), "mle")], -fresh.ll, rtol=1e-9)
+
+
+def test_short_rows_rows_without_rmse_and_no_step_fetch_nothing(small):
+    data = small[0]
+    for step, request in ((2, {(4, 0): {"rmse"}, (4, 4): {"mle"}}),              # 2 < band_min_points
+                          (2, {(4, 0): {"mle"}, (4, 4): {"mle"}, (4, 8): {"mle"}}),  # no RMSE asked
+                          (None, {(4, 0): {"rmse"}, (4, 4): {"mle"}, (4, 8): {"mle"}})):
+        _, obj = _row_objectives(data, rmse_step=step)
+        obj(request)
+        assert obj.prefetched == {} and obj.prefetched_points == 0
+    for bad in (0, 1.5):
+        with pytest.raises(ValueError, match="rmse_step"):
+            _row_objectives(data, rmse_step=bad)
+
+
+def test_fetching_rmse_rows_changes_no_learned_optimum_and_saves_passes():
+    data = _datasets(n=200, rotations=(0, 1, 2))[0]
+    settings = dict(bounds=(0.1, 3.0), noise_ratio_bounds=(1e-3, 2.0), grid=5, levels={"mle": 3, "rmse": 1,
+                                                                                            "rmse_clamped": 1})
+    with_rows = learn(SharedEvaluator("kp0", data, mean="gls", band_min_points=3), **settings)
+    without = learn(SharedEvaluator("kp0", data, mean="gls", band_min_points=3), rmse_rows=False, **settings)
+    assert with_rows.meta["rmse_prefetched_points"] > 0 and without.meta["rmse_prefetched_points"] == 0
+    assert with_rows.meta["rmse_passes"] < without.meta["rmse_passes"]
+    for a, b in zip(with_rows.records, without.records):
+        assert (a["criterion"], a["scene"], a["r"], a["flagged"]) == (b["criterion"], b["scene"], b["r"], b["flagged"])
+        assert a["value"] == pytest.approx(b["value"], rel=1e-9) and a["noise_ratio"] == pytest.approx(b["noise_ratio"], rel=1e-9)
+        assert a["objective"] == pytest.approx(b["objective"], rel=1e-9)
+
+
+def test_a_fetched_point_asked_without_rmse_shows_its_likelihood_alone_until_an_rmse_request(small):
+    data = small[0]
+    ev, obj = _row_objectives(data)
+    obj({(4, 0): {"rmse"}, (4, 4): {"mle"}, (4, 8): {"mle"}})
+    assert (4, 2) in obj.prefetched
+    mle_only = obj({(4, 2): {"mle"}})
+    assert set(mle_only) == {((4, 2), "mle")} and obj.points[(4, 2)].rmse is None  # no RMSE seen by the search
+    assert (4, 2) in obj.prefetched and obj.prefetch_served == 0
+    passes = ev.rmse_passes
+    later = obj({(4, 2): {"rmse"}})
+    assert ev.rmse_passes == passes and obj.prefetch_served == 1 and (4, 2) not in obj.prefetched
+    np.testing.assert_array_equal(later[((4, 2), "mle")], mle_only[((4, 2), "mle")])
+    assert obj.points[(4, 2)].rmse is not None

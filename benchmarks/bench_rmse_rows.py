@@ -1,0 +1,77 @@
+"""The learner's RMSE rows: the same learning with and without them (prints figures; not a test).
+
+Where a round asks one ``v`` at enough noise ratios for a band form and wants
+RMSEs there, ``learn(rmse_rows=True)`` (the default) also evaluates the rest of
+that row's RMSE lattice in the same cross-kernel pass and keeps it hidden until
+the searches ask (:class:`gpstudy.learning.LatticeObjectives`), instead of a
+second pass at that ``v`` in a later round. This runs both on a paper run's
+samples and scenes (all three criteria, the workflow's settings), one after the
+other in one process, one BLAS thread, and prints per kernel and N: wall
+seconds, RMSE-pass seconds and count, points fetched and served, and the
+largest change of any learned optimum (value and noise ratio, relative), of
+the MLE likelihood (nats) and of the RMSE objectives (%).
+
+    .venv/bin/python benchmarks/bench_rmse_rows.py --workdir <a paper run> --n 1000 2000 --kernels ks kp0 kp1 kgd
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import numpy as np
+from bench_learning import SCENES
+from threadpoolctl import threadpool_limits
+
+from data_synth.exr import read_values
+from gpstudy.datasets import load_sample_sets
+from gpstudy.evaluator import SharedEvaluator
+from gpstudy.learning import learn
+
+SETTINGS = dict(criteria=("mle", "rmse", "rmse_clamped"), noise_ratio_bounds=(0.001, 3.0), grid=9,
+                levels={"mle": 3, "rmse": 1, "rmse_clamped": 1})
+
+
+def paper_datasets(workdir, n, rotations):
+    """The learn job's datasets of a paper run: samples, scene maps, the 128 x 64 evaluation grid."""
+    root = Path(workdir)
+    maps = {s: read_values(root / f"resources/scenes/{s}.exr", "luminance") for s in SCENES}
+    files = [root / f"results/samples/{s}/N{n}_r{r}.npz" for s in SCENES for r in range(rotations)]
+    return load_sample_sets(files, maps, {"width": 128, "height": 64}, clamp_quantile=0.999, log_floor=0.01)
+
+
+def compare(a, b) -> dict:
+    """Largest changes from records ``a`` to ``b``: optimum (relative), MLE likelihood (nats), RMSE objective (%)."""
+    opt = max(max(abs(np.log(y["value"] / x["value"])), abs(np.log(y["noise_ratio"] / x["noise_ratio"])))
+              for x, y in zip(a, b))
+    ll = max((abs(y["log_likelihood"] - x["log_likelihood"]) for x, y in zip(a, b) if x["criterion"] == "mle"),
+             default=0.0)
+    pct = max((100 * abs(y["objective"] / x["objective"] - 1) for x, y in zip(a, b) if x["criterion"] != "mle"),
+              default=0.0)
+    return {"optimum": opt, "nats": ll, "rmse_pct": pct, "flags": sum(x["flagged"] != y["flagged"] for x, y in zip(a, b))}
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--workdir", required=True, help="a paper run's directory (results/samples, resources/scenes)")
+    ap.add_argument("--n", type=int, nargs="+", default=[1000])
+    ap.add_argument("--kernels", nargs="+", default=["ks", "kp0", "kp1", "kgd"])
+    ap.add_argument("--rotations", type=int, default=5)
+    args = ap.parse_args(argv)
+    with threadpool_limits(1):
+        for n in args.n:
+            data = paper_datasets(args.workdir, n, args.rotations)
+            for kernel in args.kernels:
+                runs = {rows: learn(SharedEvaluator(kernel, data, mean="gls"), rmse_rows=rows, **SETTINGS)
+                        for rows in (False, True)}
+                (off, on), d = (runs[False].meta, runs[True].meta), compare(runs[False].records, runs[True].records)
+                print(f"{kernel} N={n}: {off['seconds']:.1f} -> {on['seconds']:.1f} s ({on['seconds'] / off['seconds']:.2f}x), "
+                      f"RMSE passes {off['rmse_passes']} -> {on['rmse_passes']} "
+                      f"({off['seconds_by_step']['rmse']:.1f} -> {on['seconds_by_step']['rmse']:.1f} s), "
+                      f"fetched {on['rmse_prefetched_points']}, served {on['rmse_prefetch_served']}; largest change: "
+                      f"optimum {d['optimum']:.1e}, {d['nats']:.1e} nats, {d['rmse_pct']:.1e} % RMSE, {d['flags']} flags",
+                      flush=True)
+
+
+if __name__ == "__main__":
+    main()
