@@ -62,6 +62,32 @@ def datasets(n, workdir, rotations, seed=2022):
     return Datasets(sphere.fibonacci_sphere(n), np.column_stack(T), np.stack(R), labels)
 
 
+#: the learn job's search settings in config.yaml (learning: criteria, noise_ratio_bounds, search)
+PAPER_SETTINGS = dict(criteria=("mle", "rmse", "rmse_clamped"), noise_ratio_bounds=(0.001, 3.0), grid=9,
+                      levels={"mle": 3, "rmse": 1, "rmse_clamped": 1})
+
+
+def paper_datasets(workdir, n, rotations=5):
+    """The learn job's datasets of a paper run, with their RMSE data: samples, scene maps, the 128 x 64 grid."""
+    from data_synth.exr import read_values
+
+    root = Path(workdir)
+    maps = {s: read_values(root / f"resources/scenes/{s}.exr", "luminance") for s in SCENES}
+    files = [root / f"results/samples/{s}/N{n}_r{r}.npz" for s in SCENES for r in range(rotations)]
+    return load_sample_sets(files, maps, {"width": 128, "height": 64}, clamp_quantile=0.999, log_floor=0.01)
+
+
+def compare_records(a, b) -> dict:
+    """Largest changes from records ``a`` to ``b``: optimum (relative), MLE likelihood (nats), RMSE objective (%)."""
+    opt = max(max(abs(np.log(y["value"] / x["value"])), abs(np.log(y["noise_ratio"] / x["noise_ratio"])))
+              for x, y in zip(a, b))
+    ll = max((abs(y["log_likelihood"] - x["log_likelihood"]) for x, y in zip(a, b) if x["criterion"] == "mle"),
+             default=0.0)
+    pct = max((100 * abs(y["objective"] / x["objective"] - 1) for x, y in zip(a, b) if x["criterion"] != "mle"),
+              default=0.0)
+    return {"optimum": opt, "nats": ll, "rmse_pct": pct, "flags": sum(x["flagged"] != y["flagged"] for x, y in zip(a, b))}
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--workdir", default=None, help="workflow directory with results/samples (else generate)")

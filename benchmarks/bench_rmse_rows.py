@@ -17,38 +17,12 @@ the MLE likelihood (nats) and of the RMSE objectives (%).
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
-import numpy as np
-from bench_learning import SCENES
+from bench_learning import PAPER_SETTINGS, compare_records, paper_datasets
 from threadpoolctl import threadpool_limits
 
-from data_synth.exr import read_values
-from gpstudy.datasets import load_sample_sets
 from gpstudy.evaluator import SharedEvaluator
 from gpstudy.learning import learn
-
-SETTINGS = dict(criteria=("mle", "rmse", "rmse_clamped"), noise_ratio_bounds=(0.001, 3.0), grid=9,
-                levels={"mle": 3, "rmse": 1, "rmse_clamped": 1})
-
-
-def paper_datasets(workdir, n, rotations):
-    """The learn job's datasets of a paper run: samples, scene maps, the 128 x 64 evaluation grid."""
-    root = Path(workdir)
-    maps = {s: read_values(root / f"resources/scenes/{s}.exr", "luminance") for s in SCENES}
-    files = [root / f"results/samples/{s}/N{n}_r{r}.npz" for s in SCENES for r in range(rotations)]
-    return load_sample_sets(files, maps, {"width": 128, "height": 64}, clamp_quantile=0.999, log_floor=0.01)
-
-
-def compare(a, b) -> dict:
-    """Largest changes from records ``a`` to ``b``: optimum (relative), MLE likelihood (nats), RMSE objective (%)."""
-    opt = max(max(abs(np.log(y["value"] / x["value"])), abs(np.log(y["noise_ratio"] / x["noise_ratio"])))
-              for x, y in zip(a, b))
-    ll = max((abs(y["log_likelihood"] - x["log_likelihood"]) for x, y in zip(a, b) if x["criterion"] == "mle"),
-             default=0.0)
-    pct = max((100 * abs(y["objective"] / x["objective"] - 1) for x, y in zip(a, b) if x["criterion"] != "mle"),
-              default=0.0)
-    return {"optimum": opt, "nats": ll, "rmse_pct": pct, "flags": sum(x["flagged"] != y["flagged"] for x, y in zip(a, b))}
 
 
 def main(argv=None):
@@ -62,9 +36,9 @@ def main(argv=None):
         for n in args.n:
             data = paper_datasets(args.workdir, n, args.rotations)
             for kernel in args.kernels:
-                runs = {rows: learn(SharedEvaluator(kernel, data, mean="gls"), rmse_rows=rows, **SETTINGS)
+                runs = {rows: learn(SharedEvaluator(kernel, data, mean="gls"), rmse_rows=rows, **PAPER_SETTINGS)
                         for rows in (False, True)}
-                (off, on), d = (runs[False].meta, runs[True].meta), compare(runs[False].records, runs[True].records)
+                (off, on), d = (runs[False].meta, runs[True].meta), compare_records(runs[False].records, runs[True].records)
                 print(f"{kernel} N={n}: {off['seconds']:.1f} -> {on['seconds']:.1f} s ({on['seconds'] / off['seconds']:.2f}x), "
                       f"RMSE passes {off['rmse_passes']} -> {on['rmse_passes']} "
                       f"({off['seconds_by_step']['rmse']:.1f} -> {on['seconds_by_step']['rmse']:.1f} s), "

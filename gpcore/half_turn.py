@@ -35,14 +35,15 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._checks import check_kernel, check_nonnegative, check_unit_vectors
+from ._checks import check_kernel, check_nonnegative, check_square_matrix, check_unit_vectors
 from .kernels import kernel_matrix
-from .linalg import guarded_cholesky
+from .linalg import FactorizationInfo, guarded_cholesky
 from .regression import covariance_matrix
 from .sh import degree_of_index
 from .sphere import GOLDEN_RATIO, rotation_about_z
 
-__all__ = ["half_turn", "axis_azimuth", "parity", "HalfTurnSolver"]
+__all__ = ["half_turn", "axis_azimuth", "parity", "symmetry_gap", "half_turn_vectors", "from_half_turn_vectors",
+           "half_turn_blocks", "HalfTurnFactorization", "HalfTurnSolver"]
 
 #: largest distance |x_p(i) - H x_i| accepted as the half-turn symmetry of a set
 SYMMETRY_TOLERANCE = 1e-9
@@ -78,6 +79,128 @@ def parity(lmax: int) -> np.ndarray:
     l = degree_of_index(lmax)
     m = np.arange(len(l)) - l * l - l
     return np.where(m >= 0, 1, -1) * (-1) ** (l + np.abs(m))
+
+
+def symmetry_gap(X) -> float:
+    """``max_i |x_(n-1-i) - H x_i|`` over the first half of ``X`` (``(n, 3)``): 0 for an exactly
+    half-turn-symmetric set, ~1e-12 for :func:`gpcore.sphere.fibonacci_sphere`, ``inf`` for ``n < 2``."""
+    X = check_unit_vectors(X, "X", nonempty=True)
+    n, h = len(X), len(X) // 2
+    if n < 2:
+        return float("inf")
+    return float(np.max(np.abs(X[::-1][:h] - X[:h] @ half_turn(n).T)))
+
+
+def half_turn_vectors(b: np.ndarray) -> np.ndarray:
+    """``U^T b`` (module docstring) for ``b`` ``(n,)`` or ``(n, k)``: the ``n - h`` coordinates of
+    the ``+`` space (``(b_i + b_p(i)) / sqrt 2``, then the middle point's ``b`` for odd ``n``),
+    then the ``h`` of the ``-`` space (``(b_i - b_p(i)) / sqrt 2``)."""
+    b = np.asarray(b, dtype=np.float64)
+    n = len(b)
+    h = n // 2
+    top, bottom = b[:h], b[::-1][:h]
+    return np.concatenate([top + bottom, _ROOT2 * b[h : n - h], top - bottom]) / _ROOT2
+
+
+def from_half_turn_vectors(c: np.ndarray) -> np.ndarray:
+    """``U c``: the inverse of :func:`half_turn_vectors` (``U`` is orthogonal)."""
+    c = np.asarray(c, dtype=np.float64)
+    n = len(c)
+    h = n // 2
+    plus, minus = c[:h], c[n - h :]
+    b = np.empty_like(c)
+    b[:h] = (plus + minus) / _ROOT2
+    b[::-1][:h] = (plus - minus) / _ROOT2
+    b[h : n - h] = c[h : n - h]
+    return b
+
+
+def half_turn_blocks(K) -> tuple[np.ndarray, np.ndarray]:
+    """``(Q+, Q-)``: the diagonal blocks of ``U^T K U`` for a symmetric ``K`` given whole or as its lower
+    triangle with zeros above (:func:`gpcore.kernels.kernel_matrix` ``lower_only=True``).
+
+    ``Q+ = (A + A~ + B + B^T) / 2`` and ``Q- = (A + A~ - B - B^T) / 2`` with
+    ``A = K[I, I]``, ``A~ = K[p(I), p(I)]`` and ``B = K[I, p(I)]``, ``Q+``
+    bordered for odd ``n`` by ``(K[mid, I] + K[mid, p(I)]) / sqrt 2`` and
+    ``K[mid, mid]`` (module docstring). On an exactly symmetric set
+    ``A~ = A`` and ``B = B^T``; on a computed Fibonacci set (symmetric to
+    ~1e-12) these averages are the exact blocks of ``U^T K U``, whose
+    off-diagonal coupling ``C`` (~1e-12) is what dropping it leaves out: the
+    determinant ``|K| = |Q+| |Q-|`` then holds to second order in ``C``.
+    Only the lower triangles of the blocks are the blocks' (their strict
+    upper triangles hold finite values of no meaning, as in
+    :class:`gpcore.linalg.Factorization`): that is all a Cholesky
+    factorisation or a band reduction reads.
+    ``K + s I`` has the blocks ``Q+- + s I``.
+    """
+    K = check_square_matrix(K, "matrix to split", finite=False)  # the blocks' factorisations check theirs
+    n = len(K)
+    if n < 2:
+        raise ValueError(f"half-turn blocks need n >= 2, got n={n}")
+    h = n // 2
+    partners = slice(n - 1, n - h - 1, -1)  # p(i) = n - 1 - i for i < h (views, no copies)
+    S = K[partners, :h]  # S_ij = K[p(i), j] = B_ji, all below the diagonal
+    base = K[:h, :h] + K[partners, partners].T  # A + A~, A~_ij = K[p(j), p(i)]: valid where i >= j
+    coupled = S + S.T
+    plus = np.zeros((n - h, n - h))
+    np.add(base, coupled, out=plus[:h, :h])
+    plus[:h, :h] *= 0.5
+    minus = np.subtract(base, coupled, out=base)
+    minus *= 0.5
+    if n % 2:
+        plus[h, :h] = (K[h, :h] + K[partners, h]) / _ROOT2
+        plus[h, h] = K[h, h]
+    return plus, minus
+
+
+class HalfTurnFactorization:
+    """``Q = S S^T`` with ``S = U diag(S+, S-)``, from factors of the two blocks of :func:`half_turn_blocks`.
+
+    Same interface as :class:`gpcore.linalg.Factorization` (``n``, ``info``,
+    ``solve_lower``, ``solve_upper``, ``solve``, ``logdet``): ``S`` is not
+    triangular, but ``solve_upper(solve_lower(b)) = Q^-1 b`` and
+    ``|S^-1 b|^2`` is the quadratic form, which is all the likelihood and the
+    predictor use; ``solve_lower`` returns coordinates in the basis of
+    :func:`half_turn_vectors`. ``plus`` and ``minus`` are any factorisations
+    with that interface (guarded Cholesky or band factor) of orders
+    ``n - h`` and ``h``; ``info`` is ``plus``'s with ``n`` the whole order and the
+    attempts of both, and the blocks must carry the same absolute jitter
+    (else they would not factorise ``Q + jitter I``: ``ValueError``).
+    """
+
+    def __init__(self, plus, minus):
+        if plus.n - minus.n not in (0, 1) or minus.n < 1:
+            raise ValueError(f"blocks of orders {plus.n} and {minus.n} are not the two halves of a set")
+        if plus.info.jitter != minus.info.jitter:
+            raise ValueError(f"the blocks carry different jitter ({plus.info.jitter:g}, {minus.info.jitter:g}): "
+                             "they do not factorise one Q + jitter I")
+        self.plus, self.minus = plus, minus
+        self.info = FactorizationInfo(n=self.n, jitter=plus.info.jitter, relative_jitter=plus.info.relative_jitter,
+                                      attempts=plus.info.attempts + minus.info.attempts)
+
+    @property
+    def n(self) -> int:
+        return self.plus.n + self.minus.n
+
+    def solve_lower(self, b: np.ndarray) -> np.ndarray:
+        """``S^-1 b = diag(S+, S-)^-1 U^T b``, in the coordinates of :func:`half_turn_vectors`."""
+        c = half_turn_vectors(b)
+        m = self.plus.n
+        return np.concatenate([self.plus.solve_lower(c[:m]), self.minus.solve_lower(c[m:])])
+
+    def solve_upper(self, b: np.ndarray) -> np.ndarray:
+        """``S^-T b = U diag(S+, S-)^-T b`` for ``b`` in the coordinates of :func:`half_turn_vectors`."""
+        b = np.asarray(b, dtype=np.float64)
+        m = self.plus.n
+        return from_half_turn_vectors(np.concatenate([self.plus.solve_upper(b[:m]), self.minus.solve_upper(b[m:])]))
+
+    def solve(self, b: np.ndarray) -> np.ndarray:
+        """``Q^-1 b``."""
+        return self.solve_upper(self.solve_lower(b))
+
+    def logdet(self) -> float:
+        """``ln |Q| = ln |Q+| + ln |Q-|``."""
+        return self.plus.logdet() + self.minus.logdet()
 
 
 class HalfTurnSolver:

@@ -2,7 +2,12 @@
 
 ``Q' = K(v) + sn'^2 I`` at a hyperparameter point ``(v, sn')`` (``v`` = ``ls``
 or ``sg``) is the same for every dataset of a :class:`gpstudy.datasets.Datasets`
-(one base point set), so one guarded Cholesky serves them all.
+(one base point set), so one guarded Cholesky serves them all. When the base
+set is half-turn symmetric (a spherical Fibonacci set, as every sample set of
+the workflow), ``Q'`` is factorised in its two half-turn blocks instead
+(:func:`gpcore.half_turn.half_turn_blocks`): a quarter of the Cholesky's and
+the band reduction's work, the same likelihood to ~1e-10 nats (the blocks
+leave out the set's ~1e-12 asymmetry; ``benchmarks/bench_half_turn_learning.py``).
 :class:`SharedEvaluator` gives, at a batch of points, every dataset's profiled
 log likelihood (eq 25, :func:`gpcore.likelihood.profiled_log_likelihood_from_whitened`)
 and, where asked, four RMSEs of one reconstruction (eq 13) on the evaluation
@@ -30,6 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from gpcore import kernels as _kernels
+from gpcore.half_turn import SYMMETRY_TOLERANCE, HalfTurnFactorization, half_turn_blocks, symmetry_gap
 from gpcore.likelihood import profiled_log_likelihood_from_whitened
 from gpcore.linalg import CholeskyError, guarded_cholesky
 from gpcore.metrics import clamped_values, log_values, rmse_where_defined
@@ -142,17 +148,24 @@ class SharedEvaluator:
         each noise ratio then costs a band Cholesky plus the half solves;
         below it, one guarded Cholesky per point (default
         :data:`DEFAULT_BAND_MIN_POINTS`).
+    half_turn : bool
+        Factorise in the two half-turn blocks when the base set is symmetric
+        to :data:`gpcore.half_turn.SYMMETRY_TOLERANCE` (default ``True``;
+        :attr:`half_turn` tells whether it is used). A point whose blocks
+        need jitter is factorised whole instead (``half_turn_fallbacks``), so
+        its jitter is that of ``Q'`` itself.
 
     Counters: ``factorizations`` (guarded Choleskys), ``band_forms``,
     ``shift_factors`` (noise ratios factored from a band form),
     ``band_fallbacks`` (... that needed the guarded Cholesky instead),
-    ``rmse_passes``; ``seconds`` holds the wall seconds per step of
+    ``half_turn_fallbacks``, ``rmse_passes`` (each counts points, whether
+    factorised whole or in blocks); ``seconds`` holds the wall seconds per step of
     :data:`STEPS`: kernel matrices, factorisations (Cholesky and band form),
     eq 25 and ``alpha`` solves, RMSE passes.
     """
 
     def __init__(self, kernel: str, data: Datasets, mean="gls", cache_bytes=3e9,
-                 band_min_points=DEFAULT_BAND_MIN_POINTS):
+                 band_min_points=DEFAULT_BAND_MIN_POINTS, half_turn=True):
         self.param = _kernels.HYPER_NAMES[_kernels.check_kernel_name(kernel)]
         self.kernel_name, self.data, self.mean = kernel, data, check_mean(mean)
         if not isinstance(band_min_points, (int, np.integer)) or isinstance(band_min_points, bool) \
@@ -161,7 +174,8 @@ class SharedEvaluator:
         self.band_min_points = int(band_min_points)
         self._distances = None
         self.factorizations = self.band_forms = self.shift_factors = 0
-        self.band_fallbacks = self.rmse_passes = 0
+        self.band_fallbacks = self.half_turn_fallbacks = self.rmse_passes = 0
+        self.half_turn = bool(half_turn) and data.n >= 2 and symmetry_gap(data.X) <= SYMMETRY_TOLERANCE
         self._timer = _StepTimer(STEPS)
         self.seconds = self._timer.totals
         self._groups = []
@@ -231,14 +245,16 @@ class SharedEvaluator:
         kern, idx = self.kernel(v), list(noise_ratios)
         with self._timer("kernel", idx):
             K = self._lower_kernel_matrix(kern)
+            blocks = half_turn_blocks(K) if self.half_turn else (K,)
         form = None
         if len(idx) >= self.band_min_points:
             with self._timer("factor", idx):
-                form = ShiftedBand(K, context=f"kernel {kern!r}, n={len(K)}")
+                where = f"kernel {kern!r}, n={len(K)}" + (", half-turn block of order {}" if self.half_turn else "")
+                form = [ShiftedBand(b, context=where.format(len(b))) for b in blocks]
             self.band_forms += 1
         alphas = {}
         for i, sn in noise_ratios.items():
-            out[i], alpha = self._point(K, form, kern, v, sn, with_rmse, i)
+            out[i], alpha = self._point((K, blocks), form, kern, v, sn, with_rmse, i)
             if alpha is not None:
                 alphas[i] = alpha
         if alphas:
@@ -249,15 +265,17 @@ class SharedEvaluator:
         """``K(v)``, lower triangle only (zeros above): the Cholesky and the band reduction read nothing else."""
         return _kernels.kernel_matrix(kern, distances=self.distances, lower_only=True, block_elements=_KERNEL_BLOCK)
 
-    def _point(self, K, form, kern, v, sn, with_rmse, i):
+    def _point(self, matrices, form, kern, v, sn, with_rmse, i):
         """``(PointValues, alpha)`` at ``(v, sn)``; ``alpha = (Q'^-1 (t - f_c), f_c)`` when ``with_rmse``.
+
+        ``matrices`` is ``(K, blocks)``, ``blocks`` ``(K,)`` or its two half-turn blocks.
 
         A failed factorisation gives ``ll = -inf`` (and ``rmse = inf``) and no ``alpha``.
         """
         D = self.data.targets.shape[1]
         try:
             with self._timer("factor", [i]):
-                fact = self._factor(K, form, kern, sn)
+                fact = self._factor(*matrices, form, kern, sn)
         except CholeskyError:
             failed = PointValues(v, sn, np.full(D, -np.inf), failed=True)
             if with_rmse:
@@ -270,22 +288,38 @@ class SharedEvaluator:
             alpha = (fact.solve_upper(w.z) * w.scale, w.mean_value) if with_rmse else None
         return PointValues(v, sn, ll, relative_jitter=fact.info.relative_jitter), alpha
 
-    def _factor(self, K, form, kern, sn):
-        """Factor of ``K + sn^2 I``: from the band form when there is one, else the guarded Cholesky.
+    def _factor(self, K, blocks, form, kern, sn):
+        """Factor of ``K + sn^2 I``: per block (``blocks``, one or the two half-turn blocks), from the
+        band form when there is one, else the guarded Cholesky.
 
         A shift the band factor rejects falls back to the guarded Cholesky
-        (counted in ``band_fallbacks``).
+        (counted in ``band_fallbacks``); half-turn blocks that need jitter, to
+        the guarded Cholesky of ``K`` itself (``half_turn_fallbacks``).
         """
+        context = f"kernel {kern!r}, noise_ratio={sn:g}, n={len(K)}"
+        factors, banded = [], True
+        for j, b in enumerate(blocks):
+            fact = None
+            if form is not None:
+                try:
+                    fact = form[j].factor(sn * sn)
+                except CholeskyError:
+                    banded = False
+            if fact is None:
+                where = context if len(blocks) == 1 else f"{context}, half-turn block of order {len(b)}"
+                fact = guarded_cholesky(b, shift=sn * sn, context=where)
+                banded = False
+            factors.append(fact)
         if form is not None:
-            try:
-                fact = form.factor(sn * sn)
-                self.shift_factors += 1
-                return fact
-            except CholeskyError:
-                self.band_fallbacks += 1
-        fact = guarded_cholesky(K, shift=sn * sn, context=f"kernel {kern!r}, noise_ratio={sn:g}, n={len(K)}")
-        self.factorizations += 1
-        return fact
+            self.shift_factors += banded
+            self.band_fallbacks += not banded
+        self.factorizations += not banded or form is None
+        if len(factors) == 1:
+            return factors[0]
+        if not any(f.info.jittered for f in factors):
+            return HalfTurnFactorization(*factors)
+        self.half_turn_fallbacks += 1
+        return guarded_cholesky(K, shift=sn * sn, context=context)
 
     def _rmse_pass(self, kern, alphas, out):
         """Eq 13 at the rotated eval grid for every (noise ratio, dataset) of one ``v``; its four RMSEs."""

@@ -271,7 +271,8 @@ def learn(evaluator: SharedEvaluator, criteria=CRITERIA, *, bounds=None, noise_r
     reused, todo = _split_by_cache(cache, keys, data, criteria, isolate)
     # the searched datasets only: the solves and RMSE passes scale with the columns evaluated
     ev = evaluator if len(todo) in (0, D) else SharedEvaluator(
-        name, data.subset(todo), mean=evaluator.mean, band_min_points=evaluator.band_min_points)
+        name, data.subset(todo), mean=evaluator.mean, band_min_points=evaluator.band_min_points,
+        half_turn=evaluator.half_turn)
     rmse_steps = [options["min_step"][c] for c in criteria if c in RMSE_CRITERIA]
     objectives = LatticeObjectives(ev, lattice, rmse_step=min(rmse_steps) if rmse_steps and rmse_rows else None)
     options["circles"] = _circles(ev.data, isolate)
@@ -325,7 +326,8 @@ def _run_meta(data, ev, outcome, wall, todo, reused, cached) -> dict:
         "unique_points": outcome.unique_points if outcome else 0, "factorizations": ev.factorizations,
         "rmse_passes": ev.rmse_passes, "rounds": outcome.rounds if outcome else 0, "seconds": wall,
         "seconds_by_step": dict(ev.seconds), "band_forms": ev.band_forms,
-        "shift_factors": ev.shift_factors, "band_fallbacks": ev.band_fallbacks,
+        "shift_factors": ev.shift_factors, "band_fallbacks": ev.band_fallbacks, "half_turn": ev.half_turn,
+        "half_turn_fallbacks": ev.half_turn_fallbacks,
         "seconds_per_dataset": wall / len(todo) if todo else 0.0,
     }
 

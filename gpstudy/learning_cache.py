@@ -9,7 +9,7 @@ the others.
 Key. :func:`dataset_keys` hashes (SHA-256), per dataset, everything its
 records depend on: :data:`SEARCH_VERSION`, the kernel, the learning settings
 (criteria, bounds, grid, levels, tolerances, polish, isolation, mean, the
-evaluator's path settings) and the caller's ``context`` (``eval_resolution``,
+evaluator's path settings: band rows, half-turn blocks) and the caller's ``context`` (``eval_resolution``,
 ``metrics``), the base directions, the dataset's label ``(scene, r)``, its
 rotation and sample values and, with RMSE data, the evaluation grid and its
 solid angles, the dataset's reference values there and its scene scales
@@ -65,7 +65,7 @@ from .io import atomic_write_json
 __all__ = ["SEARCH_VERSION", "LearningCache", "dataset_keys"]
 
 #: version of the search and its records; part of every key (bump it when a record would change)
-SEARCH_VERSION = 3
+SEARCH_VERSION = 4
 
 _log = logging.getLogger(__name__)
 
@@ -86,7 +86,7 @@ def dataset_keys(evaluator, settings: dict, context: dict | None = None) -> list
     """
     data = evaluator.data
     head = {"version": SEARCH_VERSION, "kernel": evaluator.kernel_name, "n": data.n, "mean": evaluator.mean,
-            "band_min_points": evaluator.band_min_points, "settings": settings,
+            "band_min_points": evaluator.band_min_points, "half_turn": evaluator.half_turn, "settings": settings,
             "context": context or {}}
     common = hashlib.sha256(json.dumps(head, sort_keys=True, default=str).encode())
     _feed(common, data.X)

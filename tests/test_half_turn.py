@@ -4,7 +4,9 @@ import numpy as np
 import pytest
 
 from gpcore import kernels
-from gpcore.half_turn import HalfTurnSolver, half_turn
+from gpcore.half_turn import (HalfTurnFactorization, HalfTurnSolver, from_half_turn_vectors, half_turn,
+                              half_turn_blocks, half_turn_vectors, symmetry_gap)
+from gpcore.linalg import guarded_cholesky
 from gpcore.regression import covariance_matrix, factorize
 from gpcore.sphere import fibonacci_sphere
 
@@ -83,3 +85,57 @@ def test_fibonacci_set_in_its_axis_frame_is_closed_under_the_half_turn_about_x()
     n = 1001
     Xa = fibonacci_sphere(n) @ rotation_about_z(-axis_azimuth(n)).T
     assert np.max(np.abs(Xa[::-1] - Xa * np.array([1.0, -1.0, -1.0]))) < 1e-11
+
+
+# ----------------------------------------------------------------------------- blocks and their factorisation
+@pytest.mark.parametrize("n", [2, 3, 300, 301])
+def test_blocks_are_the_diagonal_blocks_of_the_turned_matrix_from_its_lower_triangle(n):
+    X = fibonacci_sphere(n)
+    Q = covariance_matrix(kernels.make("kp1", ls=0.7), 0.01, X)
+    U = from_half_turn_vectors(np.eye(n))  # columns u_i: the basis of half_turn_vectors
+    np.testing.assert_allclose(U.T @ U, np.eye(n), atol=1e-15)
+    T, m = U.T @ Q @ U, n - n // 2
+    for given in (Q, np.tril(Q)):  # whole, or its lower triangle as kernel_matrix(lower_only=True) gives it
+        plus, minus = half_turn_blocks(given)
+        assert plus.shape == (m, m) and minus.shape == (n // 2, n // 2)
+        assert np.isfinite(plus).all() and np.isfinite(minus).all()
+        np.testing.assert_allclose(np.tril(plus), np.tril(T[:m, :m]), atol=1e-15)
+        np.testing.assert_allclose(np.tril(minus), np.tril(T[m:, m:]), atol=1e-15)
+    assert np.max(np.abs(T[:m, m:])) < 1e-11  # the coupling the blocks leave out: the set's asymmetry
+    b = np.random.default_rng(n).normal(size=(n, 2))
+    np.testing.assert_allclose(half_turn_vectors(b), U.T @ b, atol=1e-15)
+    np.testing.assert_allclose(from_half_turn_vectors(half_turn_vectors(b)), b, atol=1e-15)
+
+
+@pytest.mark.parametrize("n", [7, 400, 401])
+def test_the_blocks_factorisation_gives_the_solve_and_determinant_of_the_whole(n):
+    X = fibonacci_sphere(n)
+    Q = covariance_matrix(kernels.make("ks", ls=0.3), 0.01, X)
+    fact = HalfTurnFactorization(*(guarded_cholesky(b) for b in half_turn_blocks(Q)))
+    whole = guarded_cholesky(Q)
+    b = np.random.default_rng(n).normal(size=(n, 3))
+    assert fact.n == n and not fact.info.jittered and fact.info.n == n
+    assert fact.logdet() == pytest.approx(whole.logdet(), abs=1e-9)
+    np.testing.assert_allclose(fact.solve(b), whole.solve(b), rtol=0, atol=1e-9 * np.max(np.abs(whole.solve(b))))
+    z = fact.solve_lower(b)  # the quadratic form |S^-1 b|^2 and the solve from it, as the likelihood uses them
+    np.testing.assert_allclose(np.sum(z * z, axis=0), np.sum(b * whole.solve(b), axis=0), rtol=1e-9)
+    np.testing.assert_allclose(fact.solve_upper(z), fact.solve(b), rtol=1e-12, atol=1e-14)
+
+
+def test_blocks_that_do_not_factorise_one_matrix_are_refused():
+    X = fibonacci_sphere(40)
+    plus, minus = half_turn_blocks(covariance_matrix(kernels.make("ks", ls=0.3), 0.1, X))
+    with pytest.raises(ValueError, match="different jitter"):
+        HalfTurnFactorization(guarded_cholesky(plus), guarded_cholesky(minus, start_jitter=1e-6))
+    with pytest.raises(ValueError, match="not the two halves"):
+        HalfTurnFactorization(guarded_cholesky(plus[:10, :10]), guarded_cholesky(minus))
+    with pytest.raises(ValueError, match="n >= 2"):
+        half_turn_blocks(np.ones((1, 1)))
+
+
+def test_symmetry_gap_tells_a_fibonacci_set_from_others():
+    assert symmetry_gap(fibonacci_sphere(4000)) < 1e-11
+    rng = np.random.default_rng(3)
+    other = rng.normal(size=(100, 3))
+    assert symmetry_gap(other / np.linalg.norm(other, axis=1, keepdims=True)) > 1e-3
+    assert symmetry_gap(fibonacci_sphere(1)) == np.inf

@@ -493,3 +493,35 @@ def test_a_fetched_point_asked_without_rmse_shows_its_likelihood_alone_until_an_
     assert ev.rmse_passes == passes and obj.prefetch_served == 1 and (4, 2) not in obj.prefetched
     np.testing.assert_array_equal(later[((4, 2), "mle")], mle_only[((4, 2), "mle")])
     assert obj.points[(4, 2)].rmse is not None
+
+
+# ----------------------------------------------------------------------------- half-turn blocks in the evaluator
+@pytest.mark.parametrize("n", [120, 121])
+@pytest.mark.parametrize("band_min_points", [3, 100])
+def test_half_turn_blocks_give_the_objectives_of_the_whole_factorisation(n, band_min_points):
+    data, _ = _datasets(n=n)
+    pts = [(0.6, s) for s in (1e-3, 0.01, 0.1, 0.5, 1.0, 2.0)]
+    blocks = SharedEvaluator("ks", data, band_min_points=band_min_points)
+    whole = SharedEvaluator("ks", data, band_min_points=band_min_points, half_turn=False)
+    assert blocks.half_turn and not whole.half_turn
+    a, b = blocks.evaluate(pts, [True] * 6), whole.evaluate(pts, [True] * 6)
+    counters = ("factorizations", "band_forms", "shift_factors", "band_fallbacks")
+    assert [getattr(blocks, c) for c in counters] == [getattr(whole, c) for c in counters]  # counted per point
+    assert blocks.half_turn_fallbacks == 0
+    for p, q in zip(a, b):
+        np.testing.assert_allclose(p.ll, q.ll, rtol=1e-11)  # as the band form against the Cholesky
+        for f in ("rmse", "rmse_sa", "rmse_clamped", "rmse_log"):
+            np.testing.assert_allclose(getattr(p, f), getattr(q, f), rtol=1e-9)
+
+
+def test_a_set_without_the_half_turn_or_blocks_needing_jitter_are_factorised_whole():
+    import dataclasses
+
+    data, _ = _datasets(n=300)
+    moved = data.X.copy()
+    moved[0] = moved[1]  # no longer a Fibonacci set
+    assert not SharedEvaluator("ks", dataclasses.replace(data, X=moved)).half_turn
+    blocks, whole = SharedEvaluator("ks", data), SharedEvaluator("ks", data, half_turn=False)
+    a, b = blocks.evaluate([(1.0, 0.0)], [True])[0], whole.evaluate([(1.0, 0.0)], [True])[0]  # needs jitter
+    assert blocks.half_turn_fallbacks == 1 and a.relative_jitter == b.relative_jitter > 0.0
+    np.testing.assert_array_equal(a.ll, b.ll)
