@@ -29,6 +29,14 @@ itself up to rounding. The step costs a product with ``Q'`` (every kernel value
 once, no storage) and a second block solve, so the whole is cheaper than the
 plain Cholesky where the ``O(n^3)`` factorisation dominates the ``O(n^2)`` kernel
 values (a few thousand points and more).
+
+A caller that holds ``K`` itself and needs ``ln |Q'|`` as well (the learners'
+eq 25, :class:`gpstudy.evaluator.SharedEvaluator`) takes the exact diagonal
+blocks of ``U^T K U`` instead (:func:`half_turn_blocks`, which averages ``A``
+with ``K[p(I), p(I)]`` and ``B`` with ``B^T``) and factorises them
+(:class:`HalfTurnFactorization`): the determinant is then that of ``Q'`` to
+second order in the blocks' coupling ``C ~ 1e-12``, and the quadratic forms to
+first order, ~1e-10 nats of likelihood where ``Q'`` is well conditioned.
 """
 
 from __future__ import annotations
@@ -245,17 +253,8 @@ class HalfTurnSolver:
         return self.plus.info.jittered or self.minus.info.jittered
 
     def _block_solve(self, b: np.ndarray) -> np.ndarray:
-        """``Qs^-1 b``: ``U diag(Q+, Q-)^-1 U^T b``."""
-        h = self.h
-        top, bottom = b[:h], b[::-1][:h]  # rows i and p(i)
-        plus = np.concatenate([top + bottom, _ROOT2 * b[h : self.n - h]]) / _ROOT2
-        xp = self.plus.solve(plus)
-        xm = self.minus.solve((top - bottom) / _ROOT2)
-        x = np.empty_like(b)
-        x[:h] = (xp[:h] + xm) / _ROOT2
-        x[::-1][:h] = (xp[:h] - xm) / _ROOT2
-        x[h : self.n - h] = xp[h:]
-        return x
+        """``Qs^-1 b``: ``U diag(Q+, Q-)^-1 U^T b`` (:class:`HalfTurnFactorization`)."""
+        return HalfTurnFactorization(self.plus, self.minus).solve(b)
 
     def solve(self, b) -> np.ndarray:
         """``Q'^-1 b`` for ``b`` of shape ``(n,)`` or ``(n, k)``: the block solve, refined once."""
