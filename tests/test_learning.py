@@ -525,3 +525,21 @@ def test_a_set_without_the_half_turn_or_blocks_needing_jitter_are_factorised_who
     a, b = blocks.evaluate([(1.0, 0.0)], [True])[0], whole.evaluate([(1.0, 0.0)], [True])[0]  # needs jitter
     assert blocks.half_turn_fallbacks == 1 and a.relative_jitter == b.relative_jitter > 0.0
     np.testing.assert_array_equal(a.ll, b.ll)
+
+
+@pytest.mark.parametrize("kernel", ["ks", "kgd"])
+def test_learning_in_half_turn_blocks_finds_the_optima_of_the_whole_factorisation(kernel):
+    data = _datasets(n=200, rotations=(0, 1, 2))[0]
+    settings = dict(noise_ratio_bounds=(1e-3, 2.0), grid=5, levels={"mle": 3, "rmse": 1, "rmse_clamped": 1})
+    blocks = learn(SharedEvaluator(kernel, data, mean="gls"), **settings)
+    whole = learn(SharedEvaluator(kernel, data, mean="gls", half_turn=False), **settings)
+    assert blocks.meta["half_turn"] and not whole.meta["half_turn"]
+    for a, b in zip(blocks.records, whole.records):
+        assert (a["criterion"], a["scene"], a["r"], a["flagged"]) == (b["criterion"], b["scene"], b["r"], b["flagged"])
+        if a["criterion"] == "mle":
+            assert abs(a["objective"] - b["objective"]) < 1e-6  # nats (issue 13's bar: 0.02)
+        else:
+            assert a["objective"] == pytest.approx(b["objective"], rel=1e-8)  # (issue 13's bar: 0.2 %)
+        if not a["flagged"]:  # a flagged optimum may sit anywhere on a flat axis
+            assert a["value"] == pytest.approx(b["value"], rel=1e-6)
+            assert a["noise_ratio"] == pytest.approx(b["noise_ratio"], rel=1e-6)
