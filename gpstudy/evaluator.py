@@ -212,6 +212,13 @@ class SharedEvaluator:
             self._cross = [chordal_distances(p, self.data.X) if self._cache_cross else None for p in self._pixels]
         return self._cross
 
+    def work_summary(self) -> str:
+        """One line for a job's log: the factorisations by kind, the half-turn path and the seconds by step."""
+        return (f"{self.band_forms} band forms, {self.shift_factors} noise ratios factored from them "
+                f"({self.band_fallbacks} fell back to Cholesky), {self.factorizations} Choleskys, half-turn blocks "
+                f"{self.half_turn} ({self.half_turn_fallbacks} points whole for jitter), {self.rmse_passes} RMSE "
+                "passes; seconds by step: " + ", ".join(f"{k} {v:.1f}" for k, v in self.seconds.items()))
+
     def kernel(self, v: float) -> _kernels.Kernel:
         return _kernels.make(self.kernel_name, **{self.param: v})
 

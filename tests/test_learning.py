@@ -543,3 +543,12 @@ def test_learning_in_half_turn_blocks_finds_the_optima_of_the_whole_factorisatio
         if not a["flagged"]:  # a flagged optimum may sit anywhere on a flat axis
             assert a["value"] == pytest.approx(b["value"], rel=1e-6)
             assert a["noise_ratio"] == pytest.approx(b["noise_ratio"], rel=1e-6)
+
+
+def test_the_work_summary_counts_what_the_evaluator_did():
+    data, _ = _datasets()
+    ev = SharedEvaluator("kp1", data, band_min_points=3)
+    ev.evaluate([(0.7, s) for s in (0.01, 0.1, 1.0)], [True] * 3)
+    text = ev.work_summary()
+    assert "1 band forms, 3 noise ratios factored from them (0 fell back to Cholesky), 0 Choleskys" in text
+    assert "half-turn blocks True (0 points whole for jitter), 1 RMSE passes" in text and "rmse " in text

@@ -28,6 +28,4 @@ atomic_savez(snakemake.output[0], **{k: (v[..., 0] if v.ndim == 3 else v) for k,
              bounds_value=np.array(bounds[recs[0]["param"]]), bounds_noise_ratio=np.array(bounds["noise_ratio"]),
              **{f"{c}_optimum": np.array(v) for c, v in opt.items()})
 log.info("%s: %d x %d grid on %s N=%d", kernel, len(values), len(ratios), p.scene, data.n)
-log.info("%d band forms, %d noise ratios factored from them (%d fell back to Cholesky), %d Choleskys; "
-         "seconds by step: %s", ev.band_forms, ev.shift_factors, ev.band_fallbacks, ev.factorizations,
-         ", ".join(f"{k} {v:.1f}" for k, v in ev.seconds.items()))
+log.info("%s", ev.work_summary())

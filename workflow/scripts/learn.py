@@ -46,3 +46,6 @@ log.info("%d unique points, %d factorisations, %d RMSE passes, %.1f s (%.2f s pe
          meta["unique_points"], meta["factorizations"], meta["rmse_passes"], meta["seconds"],
          meta["seconds_per_dataset"], sum(r["flagged"] for r in res.records), len(res.records))
 log.info("seconds by step: %s", ", ".join(f"{k} {v:.1f}" for k, v in meta["seconds_by_step"].items()))
+log.info("factorised in half-turn blocks: %s (%d points whole for jitter); %d band forms, %d shifts from them, "
+         "%d RMSE points fetched with their rows, %d served", meta["half_turn"], meta["half_turn_fallbacks"],
+         meta["band_forms"], meta["shift_factors"], meta["rmse_prefetched_points"], meta["rmse_prefetch_served"])

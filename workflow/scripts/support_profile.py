@@ -23,6 +23,4 @@ scenes, rs = zip(*data.labels)
 atomic_savez(snakemake.output[0], **prof, scenes=np.array(scenes), rs=np.array(rs), n=data.n, kernel=kernel,
              skipped_scenes=np.array(sorted(skipped), dtype=str))
 log.info("%s N=%d: %d supports x %d noise ratios for %d datasets", kernel, data.n, len(prof["v"]), len(ratios), len(rs))
-log.info("%d band forms, %d noise ratios factored from them (%d fell back to Cholesky), %d Choleskys; "
-         "seconds by step: %s", ev.band_forms, ev.shift_factors, ev.band_fallbacks, ev.factorizations,
-         ", ".join(f"{k} {v:.1f}" for k, v in ev.seconds.items()))
+log.info("%s", ev.work_summary())
