@@ -320,7 +320,7 @@ class SharedEvaluator:
         if form is not None:
             self.shift_factors += banded
             self.band_fallbacks += not banded
-        self.factorizations += not banded or form is None
+        self.factorizations += not banded  # a point some block of which took the guarded Cholesky
         if len(factors) == 1:
             return factors[0]
         if not any(f.info.jittered for f in factors):
