@@ -1,9 +1,9 @@
 """The learner's RMSE rows: the same learning with and without them (prints figures; not a test).
 
 Where a round asks one ``v`` at enough noise ratios for a band form and wants
-RMSEs there, ``learn(rmse_rows=True)`` (the default) also evaluates the rest of
-that row's RMSE lattice in the same cross-kernel pass and keeps it hidden until
-the searches ask (:class:`gpstudy.learning.LatticeObjectives`), instead of a
+RMSEs there, ``learn(rmse_rows=True)`` (the default) also evaluates the
+RMSE-lattice neighbours of those RMSE points in the same cross-kernel pass and
+keeps them hidden until the searches ask (:class:`gpstudy.learning.LatticeObjectives`), instead of a
 second pass at that ``v`` in a later round. This runs both on a paper run's
 samples and scenes (all three criteria, the workflow's settings), one after the
 other in one process, one BLAS thread, and prints per kernel and N: wall

@@ -246,6 +246,7 @@ class HalfTurnSolver:
         context = f"kernel {self.kernel!r}, noise_ratio={self.noise_ratio:g}, n={n} (half-turn block"
         self.plus = guarded_cholesky(plus, context=context + " +)")
         self.minus = guarded_cholesky(minus, context=context + " -)")
+        self._blocks = None if self.jittered else HalfTurnFactorization(self.plus, self.minus)
 
     @property
     def jittered(self) -> bool:
@@ -253,8 +254,11 @@ class HalfTurnSolver:
         return self.plus.info.jittered or self.minus.info.jittered
 
     def _block_solve(self, b: np.ndarray) -> np.ndarray:
-        """``Qs^-1 b``: ``U diag(Q+, Q-)^-1 U^T b`` (:class:`HalfTurnFactorization`)."""
-        return HalfTurnFactorization(self.plus, self.minus).solve(b)
+        """``Qs^-1 b``: ``U diag(Q+, Q-)^-1 U^T b`` (:class:`HalfTurnFactorization`, built once)."""
+        if self._blocks is None:
+            raise ValueError("a half-turn block needed jitter, so the blocks do not factorise Q' + jitter I: "
+                             "factorise Q' itself (see HalfTurnSolver.jittered)")
+        return self._blocks.solve(b)
 
     def solve(self, b) -> np.ndarray:
         """``Q'^-1 b`` for ``b`` of shape ``(n,)`` or ``(n, k)``: the block solve, refined once."""

@@ -141,8 +141,9 @@ class LatticeObjectives:
     compass), which costs that ``v`` a second pass. So where a call's row of
     one lattice ``v`` is long enough for a band form
     (``evaluator.band_min_points`` points) and wants RMSEs, the call also
-    evaluates every noise ratio of that row on the RMSE lattice (indices
-    ``0, rmse_step, ...``; a band shift each, columns of the same pass). Those
+    evaluates the RMSE-lattice neighbours of its RMSE points (``+- rmse_step``
+    in noise ratio, at that ``v``; a band shift each, columns of the same
+    pass: a whole row measured slower for the cheap kernels). Those
     extra points are kept in ``prefetched``, hidden from the search (its
     memo, jumps and models see a point only once it asks for it), and served
     from there when it does: a request without RMSE criteria gets the point's
@@ -245,8 +246,8 @@ def learn(evaluator: SharedEvaluator, criteria=CRITERIA, *, bounds=None, noise_r
     :class:`gpstudy.search.SearchOptions`), so that a scene's records do not
     depend on which other scenes are learned beside it, and ``"dataset"``
     isolates every dataset likewise (see :mod:`gpstudy.learning_cache` for why
-    the default shares). ``rmse_rows``: evaluate the RMSE lattice of a band-form
-    row in the pass that one of its points asks for, and keep it for later
+    the default shares). ``rmse_rows``: evaluate the RMSE-lattice neighbours of
+    the RMSE points of a band-form row in the pass that asks for them, and keep them for later
     requests (:class:`LatticeObjectives`; the optima are the same, the RMSE
     passes fewer; ``benchmarks/bench_rmse_rows.py``). ``cache``
     (:class:`gpstudy.learning_cache.LearningCache`): reuse the records of every

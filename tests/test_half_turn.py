@@ -65,6 +65,8 @@ def test_reports_jitter_of_a_block():
     """ks with a long length scale and no noise: the blocks need jitter, which the caller must see."""
     solver = HalfTurnSolver(kernels.make("ks", ls=2.0), 0.0, fibonacci_sphere(400))
     assert solver.jittered
+    with pytest.raises(ValueError, match="factorise Q' itself"):  # its blocks are not those of one Q' + jitter I
+        solver.solve(np.ones(400))
 
 
 def test_parity_is_the_sign_of_each_harmonic_under_the_half_turn_about_x():
