@@ -10,7 +10,7 @@ CONFIG ?= config.yaml
 
 .PHONY: reproduce test cluster-test smoke conditions bench report stress timing clean
 
-$(STAMP): pyproject.toml
+$(STAMP): pyproject.toml setup.py gpcore/_kernel_values.c
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -e ".[test]"

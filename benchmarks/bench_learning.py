@@ -67,14 +67,16 @@ PAPER_SETTINGS = dict(criteria=("mle", "rmse", "rmse_clamped"), noise_ratio_boun
                       levels={"mle": 3, "rmse": 1, "rmse_clamped": 1})
 
 
-def paper_datasets(workdir, n, rotations=5):
-    """The learn job's datasets of a paper run, with their RMSE data: samples, scene maps, the 128 x 64 grid."""
+def paper_datasets(workdir, n, rotations=5, resolution=None):
+    """The learn job's datasets of a paper run, with their RMSE data: samples, scene maps, the 128 x 64 grid
+    (or ``resolution``, e.g. the regression's 512 x 256)."""
     from data_synth.exr import read_values
 
     root = Path(workdir)
     maps = {s: read_values(root / f"resources/scenes/{s}.exr", "luminance") for s in SCENES}
     files = [root / f"results/samples/{s}/N{n}_r{r}.npz" for s in SCENES for r in range(rotations)]
-    return load_sample_sets(files, maps, {"width": 128, "height": 64}, clamp_quantile=0.999, log_floor=0.01)
+    return load_sample_sets(files, maps, resolution or {"width": 128, "height": 64}, clamp_quantile=0.999,
+                            log_floor=0.01)
 
 
 def compare_records(a, b) -> dict:

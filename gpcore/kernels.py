@@ -27,10 +27,22 @@ Use :func:`make`::
 Every kernel matrix of the project is built by :func:`kernel_matrix` (the
 whole matrix, its lower triangle, or its product with a matrix) over the row
 blocks of :func:`kernel_row_blocks`.
+
+Kernel values are computed by one of two paths (:data:`KERNEL_VALUES`): the
+compiled one (``gpcore/_kernel_values.c``, built by ``setup.py`` where glibc's
+vector maths library is: x86_64 Linux) takes the numpy steps of
+:meth:`Kernel.numpy_values` in one pass, with the same rounding, except that
+``exp`` (``ks``) and ``pow`` (``kgd``) are glibc's vector versions, within 4
+ulp of the correctly rounded value, where numpy's scalar calls are within 1.
+``kp0`` and ``kp1`` are equal on both paths bit for bit. The numpy path is used
+where the extension is not built, or when the environment sets
+``GPCORE_KERNEL_VALUES=numpy``.
 """
 
 from __future__ import annotations
 
+import functools
+import os
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -47,6 +59,7 @@ __all__ = [
     "KERNEL_NAMES",
     "HYPER_NAMES",
     "DEFAULT_BOUNDS",
+    "KERNEL_VALUES",
 ]
 
 #: name of the single shape hyperparameter of each kernel
@@ -69,6 +82,26 @@ _BLOCK_ELEMENTS = 500_000
 _TINY = 1e-30
 # exp(-70) < 1e-30: ks exponents beyond this give 0 without calling exp
 _KS_MAX_EXPONENT = 70.0
+
+try:  # gpcore/_kernel_values.c: optional, built where glibc's libmvec is (setup.py)
+    from . import _kernel_values as _compiled
+except ImportError:
+    _compiled = None
+
+
+def _kernel_values_path() -> str:
+    """``"compiled"`` where the extension is built, else ``"numpy"``; ``GPCORE_KERNEL_VALUES`` may ask for either."""
+    asked = os.environ.get("GPCORE_KERNEL_VALUES", "")
+    if asked not in ("", "compiled", "numpy"):
+        raise ValueError(f"GPCORE_KERNEL_VALUES must be 'compiled' or 'numpy', got {asked!r}")
+    if asked == "compiled" and _compiled is None:
+        raise ImportError("GPCORE_KERNEL_VALUES=compiled, but gpcore._kernel_values is not built "
+                          "(it needs a C compiler and glibc's libmvec on x86_64: pip install -e . builds it)")
+    return asked or ("numpy" if _compiled is None else "compiled")
+
+
+#: the path every kernel value takes: ``"compiled"`` or ``"numpy"`` (module docstring)
+KERNEL_VALUES = _kernel_values_path()
 
 
 @dataclass(frozen=True, eq=False)
@@ -127,9 +160,24 @@ class Kernel:
         learners use (``sn' >= 1e-3``). Left in ``K``, their products
         underflow to subnormal numbers inside the Cholesky factorisation, and
         arithmetic on subnormals is slow.
+
+        The values come from the path :data:`KERNEL_VALUES` names (the module
+        docstring): the compiled one for arrays of up to two dimensions, else
+        :meth:`numpy_values`.
         """
         r = np.asarray(r, dtype=np.float64)
         scalar, r = r.ndim == 0, np.atleast_1d(r)
+        if KERNEL_VALUES == "compiled" and r.ndim <= 2:
+            out = np.empty(r.shape)
+            _compiled.values(_compiled.KINDS.index(self.name), r, self.value, out)
+        else:
+            out = self.numpy_values(r)
+        return out.reshape(()) if scalar else out
+
+    def numpy_values(self, r) -> np.ndarray:
+        """``k(r)`` in numpy, step by step: the numpy path of :meth:`__call__`, and the reference the
+        compiled path is tested against (``r`` an array of chordal distances)."""
+        r = np.asarray(r, dtype=np.float64)
         v = self.value
         # every step writes into one new array (the formulas' operations, in their order)
         out = np.divide(r, v)
@@ -160,7 +208,7 @@ class Kernel:
             np.subtract(1.0, out, out=out)
         # ks, kp0 and kp1 are >= 0, so only kgd needs |k| for the flush
         out[(np.abs(out) if self.name == "kgd" else out) < _TINY] = 0.0
-        return out.reshape(()) if scalar else out
+        return out
 
     def of_cosine(self, z) -> np.ndarray:
         """``k_z(z) = k(sqrt(2 - 2 z))``: the kernel as a function of ``x . y`` (eq 18)."""
@@ -270,6 +318,16 @@ def kernel_row_blocks(kernel, X=None, Y=None, *, distances=None, triangle=None, 
         yield s, e, c0, kernel(r)
 
 
+@functools.lru_cache(maxsize=8)
+def _triangle_indices(w: int, triangle: str) -> tuple:
+    """``np.tril_indices(w)`` or ``np.triu_indices(w)``, made once per size (every row block of a
+    :func:`kernel_matrix` triangle but the last has the same), read-only since they are shared."""
+    index = np.tril_indices(w) if triangle == "lower" else np.triu_indices(w)
+    for a in index:
+        a.setflags(write=False)
+    return index
+
+
 def kernel_matrix(kernel, X=None, Y=None, *, distances=None, lower_only=False, out=None, right=None,
                   block_elements=None) -> np.ndarray:
     """``K_ij = k(r_ij)`` from unit vectors or a distance matrix, or the product ``K @ right``.
@@ -317,9 +375,8 @@ def kernel_matrix(kernel, X=None, Y=None, *, distances=None, lower_only=False, o
         w = e - s  # the diagonal block is kb[:, s - c : e - c]; only its own triangle is written
         if fortran:
             rows[s:e, e:] = kb[:, w:]
-            mask = np.triu_indices(w)
         else:
             rows[s:e, :s] = kb[:, :s]
-            mask = np.tril_indices(w)
+        mask = _triangle_indices(w, "upper" if fortran else "lower")
         rows[s:e, s:e][mask] = kb[:, s - c : e - c][mask]
     return out

@@ -172,7 +172,7 @@ class SharedEvaluator:
                 or band_min_points < 1:
             raise ValueError(f"band_min_points must be an integer >= 1, got {band_min_points!r}")
         self.band_min_points = int(band_min_points)
-        self._distances = None
+        self._distances = self._kernel_buffer = None
         self.factorizations = self.band_forms = self.shift_factors = 0
         self.band_fallbacks = self.half_turn_fallbacks = self.rmse_passes = 0
         self.half_turn = bool(half_turn) and data.n >= 2 and symmetry_gap(data.X) <= SYMMETRY_TOLERANCE
@@ -269,8 +269,17 @@ class SharedEvaluator:
                 self._rmse_pass(kern, alphas, out)
 
     def _lower_kernel_matrix(self, kern) -> np.ndarray:
-        """``K(v)``, lower triangle only (zeros above): the Cholesky and the band reduction read nothing else."""
-        return _kernels.kernel_matrix(kern, distances=self.distances, lower_only=True, block_elements=_KERNEL_BLOCK)
+        """``K(v)``, lower triangle only: the Cholesky, the band reduction and the half-turn blocks' lower
+        triangles read nothing else.
+
+        Every ``v`` writes into one ``(n, n)`` matrix of the evaluator (nothing keeps ``K`` past its ``v``:
+        the factorisations and band forms copy it), so a new ``v`` costs no fresh memory; above the
+        diagonal it holds zeros or an earlier ``v``'s values, finite and unread.
+        """
+        if self._kernel_buffer is None:
+            self._kernel_buffer = np.zeros((self.data.n, self.data.n))
+        return _kernels.kernel_matrix(kern, distances=self.distances, lower_only=True, out=self._kernel_buffer,
+                                      block_elements=_KERNEL_BLOCK)
 
     def _point(self, matrices, form, kern, v, sn, with_rmse, i):
         """``(PointValues, alpha)`` at ``(v, sn)``; ``alpha = (Q'^-1 (t - f_c), f_c)`` when ``with_rmse``.

@@ -21,6 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
+from gpcore.kernels import KERNEL_VALUES
+
 __all__ = [
     "atomic_path",
     "atomic_savez",
@@ -145,6 +147,7 @@ def provenance(config=None) -> dict:
         ]
     except Exception:  # provenance must never fail a job
         info["blas"] = []
+    info["kernel_values"] = KERNEL_VALUES  # compiled (glibc's vector exp/pow) or numpy: gpcore.kernels
     if config is not None:
         info["config_hash"] = config_hash(config)
         info["seed"] = config.get("seed")

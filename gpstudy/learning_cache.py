@@ -9,7 +9,8 @@ the others.
 Key. :func:`dataset_keys` hashes (SHA-256), per dataset, everything its
 records depend on: :data:`SEARCH_VERSION`, the kernel, the learning settings
 (criteria, bounds, grid, levels, tolerances, polish, isolation, mean, the
-evaluator's path settings: band rows, half-turn blocks) and the caller's ``context`` (``eval_resolution``,
+evaluator's path settings: band rows, half-turn blocks; the kernel-value path,
+:data:`gpcore.kernels.KERNEL_VALUES`) and the caller's ``context`` (``eval_resolution``,
 ``metrics``), the base directions, the dataset's label ``(scene, r)``, its
 rotation and sample values and, with RMSE data, the evaluation grid and its
 solid angles, the dataset's reference values there and its scene scales
@@ -60,6 +61,8 @@ from pathlib import Path
 
 import numpy as np
 
+from gpcore.kernels import KERNEL_VALUES
+
 from .io import atomic_write_json
 
 __all__ = ["SEARCH_VERSION", "LearningCache", "dataset_keys"]
@@ -86,7 +89,8 @@ def dataset_keys(evaluator, settings: dict, context: dict | None = None) -> list
     """
     data = evaluator.data
     head = {"version": SEARCH_VERSION, "kernel": evaluator.kernel_name, "n": data.n, "mean": evaluator.mean,
-            "band_min_points": evaluator.band_min_points, "half_turn": evaluator.half_turn, "settings": settings,
+            "band_min_points": evaluator.band_min_points, "half_turn": evaluator.half_turn,
+            "kernel_values": KERNEL_VALUES, "settings": settings,
             "context": context or {}}
     common = hashlib.sha256(json.dumps(head, sort_keys=True, default=str).encode())
     _feed(common, data.X)

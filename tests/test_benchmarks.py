@@ -76,3 +76,19 @@ def test_bench_band_threshold_runs_both_thresholds_to_the_same_optima():
         else:
             assert int(forms) == int(shifts) == 0 and int(chol) > 0, res.stdout
         assert float(gap) < 1e-6
+
+
+def test_bench_kernel_values_runs_and_the_paths_agree_as_stated():
+    from gpcore import kernels
+
+    if kernels._compiled is None:
+        res = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "bench_kernel_values.py"), "--n", "50"],
+                             capture_output=True, text=True, timeout=600, cwd=ROOT)
+        assert res.returncode != 0 and "not built" in res.stderr
+        return
+    res = run_benchmark("bench_kernel_values.py", "--n", "200", "--repeats", "1")
+    rows = dict(re.findall(r"  (\w+): numpy [\d.]+ ns, compiled [\d.]+ ns per value \([\d.]+x\); "
+                           r"largest difference (\d+) ulp", res.stdout))
+    assert set(rows) == {"ks", "kp0", "kp1", "kgd"}, res.stdout
+    assert rows["kp0"] == rows["kp1"] == "0", res.stdout  # bit for bit
+    assert int(rows["ks"]) <= 5 and int(rows["kgd"]) <= 5, res.stdout  # libmvec's 4 ulp and the last rounding

@@ -343,3 +343,102 @@ def test_property_finite_and_at_most_one(name, u, r):
         assert v >= 1.0 - k.value - 1e-12
     else:
         assert v >= 0.0
+
+
+# ---------------------------------------------------------------- the two paths of kernel values
+EPS = np.finfo(np.float64).eps
+
+
+def distances_with_edges(seed, shape=(37, 501)):
+    """Chordal distances over [0, 2], with 0, 2, the support edges of ALL and a NaN among them."""
+    r = np.sqrt(np.random.default_rng(seed).uniform(0.0, 4.0, size=shape))
+    edges = [0.0, 2.0, np.nan, 1e-300] + sorted({v for name, v in ALL if name in ("kp0", "kp1") and v <= 2})
+    r.reshape(-1)[: len(edges)] = edges
+    return r
+
+
+def test_the_compiled_path_is_built_where_libmvec_is():
+    """setup.py marks the extension optional; on x86_64 glibc a failed build would slow every run silently."""
+    import platform
+
+    if platform.machine() != "x86_64" or platform.libc_ver()[0] != "glibc":
+        pytest.skip("the compiled kernel values need x86_64 and glibc")
+    assert kernels._compiled is not None and kernels.KERNEL_VALUES == "compiled"
+
+
+needs_compiled = pytest.mark.skipif(kernels._compiled is None, reason="gpcore._kernel_values is not built")
+
+
+@needs_compiled
+@pytest.mark.parametrize("name,value", [c for c in ALL if c[0] in ("kp0", "kp1")] + [("kp0", 0.02), ("kp1", 4.0)])
+def test_compiled_kp0_and_kp1_equal_the_numpy_steps_bit_for_bit(name, value):
+    k, r = build(name, value), distances_with_edges(1)
+    assert np.array_equal(k(r), k.numpy_values(r), equal_nan=True)
+
+
+@needs_compiled
+@pytest.mark.parametrize("name,value", [c for c in ALL if c[0] in ("ks", "kgd")] + [("ks", 0.005), ("kgd", 1.01),
+                                                                                       ("kgd", 1.99)])
+def test_compiled_exp_and_pow_stay_within_their_ulps_of_numpy(name, value):
+    """glibc's vector exp and pow are within 4 ulp of the correctly rounded value (numpy's, within 1): for ks
+    that is 5 ulp of ``k``; kgd's ``1 - sg t`` carries 5 ulp of ``sg t`` plus the final rounding."""
+    k, r = build(name, value), distances_with_edges(2)
+    got, ref = k(r), k.numpy_values(r)
+    assert np.array_equal(np.isnan(got), np.isnan(ref)) and np.array_equal(got == 0, ref == 0)
+    ok = ~np.isnan(ref)
+    scale = np.abs(ref) if name == "ks" else value * (r / 2) ** (2 * value - 2) + np.abs(ref)
+    assert np.all(np.abs(got - ref)[ok] <= 5 * EPS * scale[ok])
+    assert k(0.0) == 1.0 and k(np.zeros(3)).tolist() == [1.0, 1.0, 1.0]
+
+
+@needs_compiled
+@pytest.mark.parametrize("name,value", ALL)
+def test_compiled_values_depend_on_the_distance_alone(name, value):
+    """Every element goes through the two-lane call (a lone last one padded): the same distance gives the
+    same value at any place of a 1-D or 2-D, contiguous or strided array, and alone."""
+    k, r = build(name, value), distances_with_edges(3, (9, 13))
+    whole = k(r)
+    assert np.array_equal(k(r[:, ::3]), whole[:, ::3], equal_nan=True)
+    assert np.array_equal(k(r.T).T, whole, equal_nan=True)
+    assert np.array_equal(k(r[2]), whole[2], equal_nan=True)
+    assert np.array_equal(np.array([k(x) for x in r[4]]), whole[4], equal_nan=True)
+
+
+@needs_compiled
+def test_more_than_two_dimensions_take_the_numpy_path():
+    k, r = build("ks", 0.3), distances_with_edges(4, (2, 3, 4))
+    assert np.array_equal(k(r), k.numpy_values(r), equal_nan=True)
+
+
+@needs_compiled
+def test_the_compiled_call_refuses_wrong_buffers():
+    c, r = kernels._compiled, np.ones((2, 3))
+    with pytest.raises(ValueError, match="kind"):
+        c.values(4, r, 0.5, np.empty((2, 3)))
+    with pytest.raises(ValueError, match="shape"):
+        c.values(0, r, 0.5, np.empty((3, 2)))
+    with pytest.raises(TypeError, match="float64"):
+        c.values(0, r, 0.5, np.empty((2, 3), dtype=np.float32))
+    with pytest.raises((ValueError, BufferError)):
+        c.values(0, r, 0.5, np.empty((3, 2)).T)  # not C-contiguous
+
+
+def test_the_environment_chooses_the_path_and_is_checked(monkeypatch):
+    monkeypatch.setenv("GPCORE_KERNEL_VALUES", "numpy")
+    assert kernels._kernel_values_path() == "numpy"
+    monkeypatch.setenv("GPCORE_KERNEL_VALUES", "fast")
+    with pytest.raises(ValueError, match="GPCORE_KERNEL_VALUES"):
+        kernels._kernel_values_path()
+    monkeypatch.setenv("GPCORE_KERNEL_VALUES", "compiled")
+    monkeypatch.setattr(kernels, "_compiled", None)
+    with pytest.raises(ImportError, match="not built"):
+        kernels._kernel_values_path()
+    monkeypatch.delenv("GPCORE_KERNEL_VALUES")
+    assert kernels._kernel_values_path() == "numpy"
+
+
+def test_the_numpy_path_gives_the_numpy_steps(monkeypatch):
+    monkeypatch.setattr(kernels, "KERNEL_VALUES", "numpy")
+    for name, value in ALL:
+        k, r = build(name, value), distances_with_edges(5)
+        assert np.array_equal(k(r), k.numpy_values(r), equal_nan=True)

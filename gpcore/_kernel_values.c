@@ -1,0 +1,216 @@
+/* Kernel values k(r) of gpcore.kernels in one pass, with glibc's vector exp and pow (libmvec).
+ *
+ * values(kind, r, v, out) writes k(r) for the float64 distances r (1-D or 2-D, any strides) into out
+ * (float64, C-contiguous, the shape of r). kind is the index of the kernel in KINDS: ks, kp0, kp1, kgd;
+ * v its hyperparameter (ls or sg).
+ *
+ * Every step is the one gpcore.kernels.Kernel.__call__ takes in numpy, in the same order and with the
+ * same rounding (no fused multiply-add: setup.py builds with -ffp-contract=off; comparisons written so
+ * that a NaN passes through, as numpy's minimum and maximum let it). So kp0 and kp1 are equal to the
+ * numpy values bit for bit. Only exp (ks) and pow (kgd) differ: libmvec's vector versions (four lanes
+ * where the CPU has AVX2, else two: the module's LANES) are within 4 ulp of the correctly rounded
+ * result (glibc's stated bound), against numpy's scalar calls. Every element goes through the vector
+ * call (a short last group padded), so a value depends on its distance alone, not on where it sits.
+ *
+ * The module exists only where libmvec does (x86_64 with glibc): elsewhere the build fails, setup.py
+ * marks the extension optional, and gpcore.kernels keeps its numpy path.
+ */
+#define PY_SSIZE_T_CLEAN
+#include <Python.h>
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#if !defined(__x86_64__) || !defined(__GLIBC__)
+#error "gpcore._kernel_values needs glibc's libmvec on x86_64; gpcore.kernels falls back to numpy"
+#endif
+
+#include <immintrin.h>
+
+/* libmvec's entry points (x86_64 vector function ABI): two lanes (SSE2, every x86_64) and four (AVX2) */
+__m128d _ZGVbN2v_exp(__m128d);
+__m128d _ZGVbN2vv_pow(__m128d, __m128d);
+__m256d _ZGVdN4v_exp(__m256d);
+__m256d _ZGVdN4vv_pow(__m256d, __m256d);
+
+/* kernel values below this in magnitude are 0 (gpcore.kernels._TINY) */
+static const double TINY = 1e-30;
+/* ks exponents are clamped here (gpcore.kernels._KS_MAX_EXPONENT) */
+static const double KS_MAX_EXPONENT = 70.0;
+
+enum { KS = 0, KP0 = 1, KP1 = 2, KGD = 3, KINDS = 4 };
+
+/* x[i] = exp(x[i]) (pow(x[i], a) when with_pow) for i < m, two lanes at a time; a short last group is
+ * padded, so that every element takes the same call */
+static void exp_or_pow_2(double *x, Py_ssize_t m, int with_pow, double a)
+{
+    const __m128d va = _mm_set1_pd(a);
+    double pad[2] = {1.0, 1.0};
+    for (Py_ssize_t i = 0; i < m; i += 2) {
+        double *p = i + 2 <= m ? x + i : memcpy(pad, x + i, sizeof(double) * (m - i));
+        __m128d y = _mm_loadu_pd(p);
+        _mm_storeu_pd(p, with_pow ? _ZGVbN2vv_pow(y, va) : _ZGVbN2v_exp(y));
+        if (p == pad)
+            memcpy(x + i, pad, sizeof(double) * (m - i));
+    }
+}
+
+/* the same, four lanes at a time (AVX2) */
+__attribute__((target("avx2"))) static void exp_or_pow_4(double *x, Py_ssize_t m, int with_pow, double a)
+{
+    const __m256d va = _mm256_set1_pd(a);
+    double pad[4] = {1.0, 1.0, 1.0, 1.0};
+    for (Py_ssize_t i = 0; i < m; i += 4) {
+        double *p = i + 4 <= m ? x + i : memcpy(pad, x + i, sizeof(double) * (m - i));
+        __m256d y = _mm256_loadu_pd(p);
+        _mm256_storeu_pd(p, with_pow ? _ZGVdN4vv_pow(y, va) : _ZGVdN4v_exp(y));
+        if (p == pad)
+            memcpy(x + i, pad, sizeof(double) * (m - i));
+    }
+}
+
+/* the widest of the two the CPU runs (PyInit__kernel_values), and its lane count */
+static void (*exp_or_pow)(double *, Py_ssize_t, int, double) = exp_or_pow_2;
+static int lanes = 2;
+
+/* out[0:m] = k(r[0:m]) for a contiguous row r (its arithmetic loops in AVX2 where the CPU has it: the
+ * same IEEE operations, so the same values, in wider registers) */
+__attribute__((target_clones("avx2", "default"))) static void kernel_row(int kind, const double *r, double *out,
+                                                                       Py_ssize_t m, double v)
+{
+    /* each loop stores every element (a select, not a branch: the flush vectorises without masked stores) */
+    Py_ssize_t i;
+    switch (kind) {
+    case KS:
+        for (i = 0; i < m; i++) {
+            double q = r[i] / v;
+            q = q * q;
+            q = q * 0.5;
+            q = (q > KS_MAX_EXPONENT) ? KS_MAX_EXPONENT : q;
+            out[i] = -q;
+        }
+        exp_or_pow(out, m, 0, 0.0);
+        for (i = 0; i < m; i++)
+            out[i] = (out[i] < TINY) ? 0.0 : out[i];
+        break;
+    case KP0:
+        for (i = 0; i < m; i++) {
+            double u = 1.0 - r[i] / v;
+            u = (u < 0.0) ? 0.0 : u;
+            u = u * u;
+            out[i] = (u < TINY) ? 0.0 : u;
+        }
+        break;
+    case KP1:
+        for (i = 0; i < m; i++) {
+            double q = r[i] / v;
+            double u = 1.0 - q;
+            u = (u < 0.0) ? 0.0 : u;
+            u = u * u;
+            u = u * u;
+            double t = q * 4.0;
+            t = t + 1.0;
+            u = u * t;
+            u = (u > 1.0) ? 1.0 : u;
+            out[i] = (u < TINY) ? 0.0 : u;
+        }
+        break;
+    default: /* KGD: 1 - sg (r/2)^(2 sg - 2) */
+        for (i = 0; i < m; i++)
+            out[i] = r[i] * 0.5;
+        exp_or_pow(out, m, 1, 2.0 * v - 2.0);
+        for (i = 0; i < m; i++) {
+            double t = out[i] * v;
+            double k = 1.0 - t;
+            out[i] = (fabs(k) < TINY) ? 0.0 : k;
+        }
+        break;
+    }
+}
+
+static PyObject *values(PyObject *self, PyObject *args)
+{
+    int kind;
+    double v;
+    PyObject *r_obj, *out_obj;
+    if (!PyArg_ParseTuple(args, "iOdO", &kind, &r_obj, &v, &out_obj))
+        return NULL;
+    if (kind < 0 || kind >= KINDS) {
+        PyErr_Format(PyExc_ValueError, "kind must be 0-%d (ks, kp0, kp1, kgd), got %d", KINDS - 1, kind);
+        return NULL;
+    }
+    Py_buffer r, out;
+    if (PyObject_GetBuffer(r_obj, &r, PyBUF_STRIDED_RO | PyBUF_FORMAT) < 0)
+        return NULL;
+    if (PyObject_GetBuffer(out_obj, &out, PyBUF_C_CONTIGUOUS | PyBUF_WRITABLE | PyBUF_FORMAT) < 0) {
+        PyBuffer_Release(&r);
+        return NULL;
+    }
+    PyObject *result = NULL;
+    int same_shape = r.ndim == out.ndim;
+    for (int d = 0; same_shape && d < r.ndim; d++)
+        same_shape = r.shape[d] == out.shape[d];
+    if (strcmp(r.format, "d") || strcmp(out.format, "d") || r.itemsize != 8 || out.itemsize != 8) {
+        PyErr_SetString(PyExc_TypeError, "r and out must be float64");
+    } else if (r.ndim < 1 || r.ndim > 2 || !same_shape) {
+        PyErr_SetString(PyExc_ValueError, "r must be 1-D or 2-D and out of its shape");
+    } else {
+        Py_ssize_t rows = r.ndim == 2 ? r.shape[0] : 1, m = r.shape[r.ndim - 1];
+        Py_ssize_t row_stride = r.ndim == 2 ? r.strides[0] : 0, step = r.strides[r.ndim - 1];
+        double *row = step == 8 ? NULL : malloc(sizeof(double) * (m > 0 ? m : 1));
+        if (step != 8 && row == NULL) {
+            PyErr_NoMemory();
+        } else {
+            Py_BEGIN_ALLOW_THREADS
+            for (Py_ssize_t s = 0; s < rows; s++) {
+                const char *src = (const char *)r.buf + s * row_stride;
+                if (row != NULL)
+                    for (Py_ssize_t j = 0; j < m; j++)
+                        row[j] = *(const double *)(src + j * step);
+                kernel_row(kind, row != NULL ? row : (const double *)src, (double *)out.buf + s * m, m, v);
+            }
+            Py_END_ALLOW_THREADS
+            free(row);
+            Py_INCREF(Py_None);
+            result = Py_None;
+        }
+    }
+    PyBuffer_Release(&out);
+    PyBuffer_Release(&r);
+    return result;
+}
+
+static PyMethodDef methods[] = {
+    {"values", values, METH_VARARGS,
+     "values(kind, r, v, out): k(r) of kernel KINDS[kind] with hyperparameter v into out (float64, C order)."},
+    {NULL, NULL, 0, NULL},
+};
+
+static struct PyModuleDef module = {
+    PyModuleDef_HEAD_INIT, "gpcore._kernel_values",
+    "Kernel values in one pass with glibc's vector exp and pow (see gpcore/_kernel_values.c).", -1, methods,
+};
+
+PyMODINIT_FUNC PyInit__kernel_values(void)
+{
+    __builtin_cpu_init();
+    if (__builtin_cpu_supports("avx2")) {
+        exp_or_pow = exp_or_pow_4;
+        lanes = 4;
+    }
+    PyObject *m = PyModule_Create(&module);
+    if (m == NULL)
+        return NULL;
+    if (PyModule_AddIntConstant(m, "LANES", lanes) < 0) {
+        Py_DECREF(m);
+        return NULL;
+    }
+    PyObject *kinds = Py_BuildValue("(ssss)", "ks", "kp0", "kp1", "kgd");
+    if (kinds == NULL || PyModule_AddObject(m, "KINDS", kinds) < 0) {
+        Py_XDECREF(kinds);
+        Py_DECREF(m);
+        return NULL;
+    }
+    return m;
+}
