@@ -8,8 +8,8 @@ setup(ext_modules=[Extension(
     "gpcore._kernel_values",
     sources=["gpcore/_kernel_values.c"],
     # no fused multiply-add: the arithmetic rounds step by step, as numpy's does; no floating-point
-    # traps assumed (flags only, no value changes), so that the loops' selects vectorise
-    extra_compile_args=["-O3", "-ffp-contract=off", "-fno-trapping-math"],
+    # traps and no errno from sqrt (flags only, no value changes), so that the loops vectorise
+    extra_compile_args=["-O3", "-ffp-contract=off", "-fno-trapping-math", "-fno-math-errno"],
     libraries=["mvec", "m"],
     optional=True,
 )])

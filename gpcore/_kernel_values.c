@@ -2,7 +2,10 @@
  *
  * values(kind, r, v, out) writes k(r) for the float64 distances r (1-D or 2-D, any strides) into out
  * (float64, C-contiguous, the shape of r). kind is the index of the kernel in KINDS: ks, kp0, kp1, kgd;
- * v its hyperparameter (ls or sg).
+ * v its hyperparameter (ls or sg). cross_values(kind, X, Y, v, out) writes k(|x_i - y_j|) for unit
+ * vectors, the chordal distances computed in the same pass as gpcore.sphere.chordal_distances does
+ * (the Gram formula, or the differences where r^2 < 1e-2), to rounding: its dot products sum in their
+ * own order, where chordal_distances' come from a BLAS product.
  *
  * Every step is the one gpcore.kernels.Kernel.__call__ takes in numpy, in the same order and with the
  * same rounding (no fused multiply-add: setup.py builds with -ffp-contract=off; comparisons written so
@@ -38,6 +41,8 @@ __m256d _ZGVdN4vv_pow(__m256d, __m256d);
 static const double TINY = 1e-30;
 /* ks exponents are clamped here (gpcore.kernels._KS_MAX_EXPONENT) */
 static const double KS_MAX_EXPONENT = 70.0;
+/* below this r^2 the chordal distance is taken from the differences (gpcore.sphere._EXACT_R2) */
+static const double EXACT_R2 = 1e-2;
 
 enum { KS = 0, KP0 = 1, KP1 = 2, KGD = 3, KINDS = 4 };
 
@@ -181,9 +186,98 @@ static PyObject *values(PyObject *self, PyObject *args)
     return result;
 }
 
+/* out[0:m] = |x - y_j| for the unit vector x and the unit vectors y (coordinates yx, yy, yz): as
+ * gpcore.sphere.chordal_distances, sqrt(max(0, 2 - 2 x.y)), from the differences where r^2 < EXACT_R2 */
+__attribute__((target_clones("avx2", "default"))) static void distance_row(const double *x, const double *yx,
+                                                                         const double *yy, const double *yz,
+                                                                         double *out, Py_ssize_t m)
+{
+    for (Py_ssize_t j = 0; j < m; j++) {
+        double g = x[0] * yx[j] + x[1] * yy[j];
+        g = g + x[2] * yz[j];
+        double r2 = 2.0 - 2.0 * g;
+        r2 = (r2 < 0.0) ? 0.0 : r2;
+        double d0 = x[0] - yx[j], d1 = x[1] - yy[j], d2 = x[2] - yz[j];
+        double e2 = d0 * d0 + d1 * d1;
+        e2 = e2 + d2 * d2;
+        out[j] = sqrt((r2 < EXACT_R2) ? e2 : r2);
+    }
+}
+
+/* a C-contiguous float64 (rows, 3) buffer, or an exception */
+static int get_directions(PyObject *obj, Py_buffer *b, const char *name)
+{
+    if (PyObject_GetBuffer(obj, b, PyBUF_C_CONTIGUOUS | PyBUF_FORMAT) < 0)
+        return -1;
+    if (strcmp(b->format, "d") || b->itemsize != 8 || b->ndim != 2 || b->shape[1] != 3) {
+        PyErr_Format(PyExc_ValueError, "%s must be a C-contiguous float64 (n, 3) array", name);
+        PyBuffer_Release(b);
+        return -1;
+    }
+    return 0;
+}
+
+static PyObject *cross_values(PyObject *self, PyObject *args)
+{
+    int kind;
+    double v;
+    PyObject *x_obj, *y_obj, *out_obj;
+    if (!PyArg_ParseTuple(args, "iOOdO", &kind, &x_obj, &y_obj, &v, &out_obj))
+        return NULL;
+    if (kind < 0 || kind >= KINDS) {
+        PyErr_Format(PyExc_ValueError, "kind must be 0-%d (ks, kp0, kp1, kgd), got %d", KINDS - 1, kind);
+        return NULL;
+    }
+    Py_buffer x, y, out;
+    if (get_directions(x_obj, &x, "X") < 0)
+        return NULL;
+    if (get_directions(y_obj, &y, "Y") < 0) {
+        PyBuffer_Release(&x);
+        return NULL;
+    }
+    if (PyObject_GetBuffer(out_obj, &out, PyBUF_C_CONTIGUOUS | PyBUF_WRITABLE | PyBUF_FORMAT) < 0) {
+        PyBuffer_Release(&y);
+        PyBuffer_Release(&x);
+        return NULL;
+    }
+    PyObject *result = NULL;
+    Py_ssize_t p = x.shape[0], m = y.shape[0];
+    if (strcmp(out.format, "d") || out.itemsize != 8 || out.ndim != 2 || out.shape[0] != p || out.shape[1] != m) {
+        PyErr_SetString(PyExc_ValueError, "out must be a C-contiguous float64 (len(X), len(Y)) array");
+    } else {
+        double *coords = malloc(sizeof(double) * 3 * (m > 0 ? m : 1));
+        if (coords == NULL) {
+            PyErr_NoMemory();
+        } else {
+            const double *X = x.buf, *Y = y.buf;
+            double *O = out.buf;
+            Py_BEGIN_ALLOW_THREADS
+            for (Py_ssize_t j = 0; j < m; j++) {
+                coords[j] = Y[3 * j];
+                coords[m + j] = Y[3 * j + 1];
+                coords[2 * m + j] = Y[3 * j + 2];
+            }
+            for (Py_ssize_t i = 0; i < p; i++) {
+                distance_row(X + 3 * i, coords, coords + m, coords + 2 * m, O + i * m, m);
+                kernel_row(kind, O + i * m, O + i * m, m, v);
+            }
+            Py_END_ALLOW_THREADS
+            free(coords);
+            Py_INCREF(Py_None);
+            result = Py_None;
+        }
+    }
+    PyBuffer_Release(&out);
+    PyBuffer_Release(&y);
+    PyBuffer_Release(&x);
+    return result;
+}
+
 static PyMethodDef methods[] = {
     {"values", values, METH_VARARGS,
      "values(kind, r, v, out): k(r) of kernel KINDS[kind] with hyperparameter v into out (float64, C order)."},
+    {"cross_values", cross_values, METH_VARARGS,
+     "cross_values(kind, X, Y, v, out): k(|x_i - y_j|) for unit vectors X (p, 3) and Y (m, 3) into out (p, m)."},
     {NULL, NULL, 0, NULL},
 };
 

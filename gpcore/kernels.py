@@ -34,7 +34,10 @@ vector maths library is: x86_64 Linux) takes the numpy steps of
 :meth:`Kernel.numpy_values` in one pass, with the same rounding, except that
 ``exp`` (``ks``) and ``pow`` (``kgd``) are glibc's vector versions, within 4
 ulp of the correctly rounded value, where numpy's scalar calls are within 1.
-``kp0`` and ``kp1`` are equal on both paths bit for bit. The numpy path is used
+``kp0`` and ``kp1`` are equal on both paths bit for bit. From unit vectors
+(:meth:`Kernel.of_directions`) the compiled path also computes the chordal
+distances in the same pass, to rounding as :func:`gpcore.sphere.chordal_distances`
+does. The numpy path is used
 where the extension is not built, or when the environment sets
 ``GPCORE_KERNEL_VALUES=numpy``.
 """
@@ -210,6 +213,25 @@ class Kernel:
         out[(np.abs(out) if self.name == "kgd" else out) < _TINY] = 0.0
         return out
 
+    def of_directions(self, X, Y) -> np.ndarray:
+        """``k(|x_i - y_j|)`` for unit vectors ``X`` ``(p, 3)`` and ``Y`` ``(m, 3)``, ``(p, m)``.
+
+        On the compiled path the chordal distances are computed in the same
+        pass as the values, as :func:`gpcore.sphere.chordal_distances` computes
+        them (the Gram formula, or the differences where ``r^2 < 1e-2``), to
+        rounding: about an ulp of ``x . y``, as their dot products are summed
+        in another order than its matrix product's; a direction with itself
+        is at distance 0 either way. Else, and for a subclass with its own
+        ``__call__``, ``self(chordal_distances(X, Y))``.
+        """
+        if KERNEL_VALUES != "compiled" or type(self).__call__ is not Kernel.__call__:
+            return self(chordal_distances(X, Y))
+        X = np.ascontiguousarray(X, dtype=np.float64)
+        Y = np.ascontiguousarray(Y, dtype=np.float64)
+        out = np.empty((len(X), len(Y)))
+        _compiled.cross_values(_compiled.KINDS.index(self.name), X, Y, self.value, out)
+        return out
+
     def of_cosine(self, z) -> np.ndarray:
         """``k_z(z) = k(sqrt(2 - 2 z))``: the kernel as a function of ``x . y`` (eq 18)."""
         z = np.asarray(z, dtype=np.float64)
@@ -287,8 +309,13 @@ def kernel_row_blocks(kernel, X=None, Y=None, *, distances=None, triangle=None, 
     """Yield ``(s, e, c, k(r[s:e, c:c + w]))`` over the row blocks ``s:e`` of a distance matrix ``r``.
 
     ``r`` is ``distances`` (an ``(n, m)`` matrix, used as given) or, block by
-    block, ``chordal_distances(X[s:e], Y[c:c + w])`` from unit vectors ``X``
-    ``(n, 3)`` and ``Y`` ``(m, 3)`` (default ``X``), exact near 0. The
+    block, the distances from unit vectors ``X`` ``(n, 3)`` and ``Y``
+    ``(m, 3)`` (default ``X``), exact near 0: between two sets, the fused
+    pass of :meth:`Kernel.of_directions` of ``X[s:e]`` and ``Y[c:c + w]``;
+    for a set with itself (``Y`` omitted), ``chordal_distances`` of the
+    blocks, so that a Gram matrix has the distances of
+    :func:`gpcore.sphere.chordal_distances` (those the learners cache), not
+    ones that differ from them by rounding. The
     columns ``c:c + w`` of a block are all of them (``triangle=None``), or
     those of the lower (``0:e``) or the upper (``s:m``) triangle of a square
     ``r``, diagonal block included. A block holds at most about
@@ -301,6 +328,7 @@ def kernel_row_blocks(kernel, X=None, Y=None, *, distances=None, triangle=None, 
     triangle and its ``block_elements``.
     """
     kernel = check_kernel(kernel)
+    fused = Y is not None and Y is not X
     X, Y, distances, (n, m) = _operands(X, Y, distances)
     if triangle not in (None, "lower", "upper"):
         raise ValueError(f"triangle must be None, 'lower' or 'upper', got {triangle!r}")
@@ -312,10 +340,10 @@ def kernel_row_blocks(kernel, X=None, Y=None, *, distances=None, triangle=None, 
         e = min(n, s + step)
         c0, c1 = {None: (0, m), "lower": (0, e), "upper": (s, m)}[triangle]
         if distances is not None:
-            r = distances[s:e, c0:c1]
+            yield s, e, c0, kernel(distances[s:e, c0:c1])
         else:
-            r = chordal_distances(X[s:e], Y if (c0, c1) == (0, m) else Y[c0:c1])
-        yield s, e, c0, kernel(r)
+            block = (X[s:e], Y if (c0, c1) == (0, m) else Y[c0:c1])
+            yield s, e, c0, kernel.of_directions(*block) if fused else kernel(chordal_distances(*block))
 
 
 @functools.lru_cache(maxsize=8)
@@ -333,7 +361,7 @@ def kernel_matrix(kernel, X=None, Y=None, *, distances=None, lower_only=False, o
     """``K_ij = k(r_ij)`` from unit vectors or a distance matrix, or the product ``K @ right``.
 
     Distances as in :func:`kernel_row_blocks`: ``distances`` given, or
-    ``chordal_distances(X[block], Y)`` per row block. Three forms:
+    from the unit vectors ``X[block]`` and ``Y`` per row block. Three forms:
 
     - ``K`` itself, ``(n, m)``, into ``out`` when given;
     - ``lower_only=True`` (``n = m``, ``r`` symmetric): the lower triangle of

@@ -38,8 +38,7 @@ from gpcore import kernels as _kernels
 from gpcore.half_turn import SYMMETRY_TOLERANCE, HalfTurnFactorization, half_turn_blocks, symmetry_gap
 from gpcore.likelihood import profiled_log_likelihood_from_whitened
 from gpcore.linalg import CholeskyError, guarded_cholesky
-from gpcore.metrics import clamped_values, log_values, rmse_where_defined
-from gpcore.metrics import rmse as _rmse
+from gpcore.metrics import clamped_values, log_values
 from gpcore.regression import check_mean, whitened_residuals
 from gpcore.shifted_band import ShiftedBand
 from gpcore.sphere import chordal_distances
@@ -197,6 +196,9 @@ class SharedEvaluator:
         if data.has_rmse:
             self._references = {"rmse": data.reference, "rmse_clamped": clamped_values(data.reference, data.clamp),
                                 "rmse_log": log_values(data.reference, data.log_floor)}
+            for f, r in self._references.items():  # checked once here, not at every pass
+                if not np.isfinite(r[:, ~np.isnan(data.log_floor)] if f == "rmse_log" else r).all():
+                    raise ValueError(f"the {f} reference values of the datasets are not all finite")
 
     @property
     def distances(self) -> np.ndarray:
@@ -365,10 +367,33 @@ class SharedEvaluator:
         reference transformed alike (``min(., c)`` for the clamped RMSE,
         ``log(max(., 0) + e)`` for the log RMSE: :func:`gpcore.metrics.clamped_rmse`
         and :func:`gpcore.metrics.log_rmse`), the references' once for all points.
+        The same operations as those functions', on ``pred`` seen as
+        ``(P, copies, m)`` against references broadcast over the copies (no
+        tiled copies, one check of ``pred``, one squared error for the plain
+        and the weighted RMSE): the same values bit for bit
+        (``tests/test_learning.py``). A scene without a log RMSE (NaN floor)
+        gets NaN there, as from :func:`gpcore.metrics.rmse_where_defined`.
         """
-        data = self.data
-        ref = {f: np.tile(r[:, members], copies) for f, r in self._references.items()}
-        clamp, floor = np.tile(data.clamp[members], copies), np.tile(data.log_floor[members], copies)
-        return {"rmse": _rmse(pred, ref["rmse"]), "rmse_sa": _rmse(pred, ref["rmse"], data.weights),
-                "rmse_clamped": _rmse(clamped_values(pred, clamp), ref["rmse_clamped"]),
-                "rmse_log": rmse_where_defined(log_values(pred, floor), ref["rmse_log"])}
+        data, P, m = self.data, len(pred), len(members)
+        if not np.isfinite(pred).all():
+            raise ValueError(f"the prediction has {int((~np.isfinite(pred)).sum())} non-finite value(s) "
+                             f"(kernel {self.kernel_name!r}, n={data.n})")
+        est = pred.reshape(P, copies, m)
+        ref = {f: r[:, members][:, None, :] for f, r in self._references.items()}
+        w = data.weights.reshape(-1)[:, None]  # as gpcore.metrics weighs the columns of a (P, k) matrix
+        squared = np.square(est - ref["rmse"])
+        clamped = np.minimum(est, data.clamp[members])
+        logged = np.maximum(est, 0.0)
+        logged += data.log_floor[members]
+        np.log(logged, out=logged)
+        values = {"rmse": np.mean(squared, axis=0),
+                  "rmse_sa": np.sum(w[:, :, None] * squared, axis=0) / np.sum(w, axis=0),
+                  "rmse_clamped": np.mean(np.square(clamped - ref["rmse_clamped"]), axis=0)}
+        out = {f: np.sqrt(v).reshape(-1) for f, v in values.items()}
+        # the log RMSE over the columns that have one, taken out as rmse_where_defined takes them (a column
+        # selection, whose memory order sets the order of the sums)
+        defined = ~np.isnan(np.tile(data.log_floor[members], copies))
+        out["rmse_log"] = np.full(copies * m, np.nan)
+        out["rmse_log"][defined] = np.sqrt(np.mean(np.square(logged - ref["rmse_log"]).reshape(P, -1)[:, defined],
+                                                   axis=0))
+        return out

@@ -442,3 +442,45 @@ def test_the_numpy_path_gives_the_numpy_steps(monkeypatch):
     for name, value in ALL:
         k, r = build(name, value), distances_with_edges(5)
         assert np.array_equal(k(r), k.numpy_values(r), equal_nan=True)
+
+
+@needs_compiled
+@pytest.mark.parametrize("name,value", ALL + [("ks", 0.02), ("kp0", 0.05)])
+def test_compiled_values_from_directions_agree_with_the_distance_path_to_rounding(name, value):
+    """The fused pass computes the chordal distances itself (its dot products in their own order): the values
+    agree with ``k(chordal_distances(X, Y))`` to rounding, also for near-duplicates, and a direction with
+    itself is at distance 0 (``k = 1``)."""
+    from gpcore.sphere import chordal_distances
+
+    k, X = build(name, value), unit_vectors(60, 11)
+    Y = np.vstack([unit_vectors(301, 12), X[:7] + 1e-9 * unit_vectors(7, 13)])
+    Y /= np.linalg.norm(Y, axis=1, keepdims=True)
+    got, ref = k.of_directions(X, Y), k.numpy_values(chordal_distances(X, Y))
+    assert np.max(np.abs(got - ref)) < 1e-13
+    near = k.numpy_values(direct_chordal(X[:7], Y[-7:]))  # distances from the differences, ~1e-9
+    assert np.allclose(got[:7, -7:], near, rtol=0, atol=1e-14)
+    assert np.all(np.diagonal(k.of_directions(X, X)) == 1.0)
+    assert np.array_equal(np.diagonal(kernels.kernel_matrix(k, X, lower_only=True)), np.ones(len(X)))
+
+
+@needs_compiled
+def test_the_compiled_directions_call_refuses_wrong_buffers():
+    c, X = kernels._compiled, unit_vectors(4, 1)
+    with pytest.raises(ValueError, match="X must"):
+        c.cross_values(0, X[:, :2].copy(), X, 0.5, np.empty((4, 4)))
+    with pytest.raises(ValueError, match="Y must"):
+        c.cross_values(0, X, X.astype(np.float32), 0.5, np.empty((4, 4)))
+    with pytest.raises(ValueError, match="out must"):
+        c.cross_values(0, X, X, 0.5, np.empty((4, 3)))
+    with pytest.raises(ValueError, match="kind"):
+        c.cross_values(-1, X, X, 0.5, np.empty((4, 4)))
+
+
+def test_values_from_directions_on_the_numpy_path_are_those_of_the_distances(monkeypatch):
+    from gpcore.sphere import chordal_distances
+
+    monkeypatch.setattr(kernels, "KERNEL_VALUES", "numpy")
+    X, Y = unit_vectors(30, 1), unit_vectors(40, 2)
+    for name, value in ALL:
+        k = build(name, value)
+        assert np.array_equal(k.of_directions(X, Y), k.numpy_values(chordal_distances(X, Y)))

@@ -165,6 +165,36 @@ def test_evaluator_gives_every_rmse_of_one_prediction_as_gpcore_metrics_does():
         SharedEvaluator("kp0", bare).evaluate(points[:1], [True])
 
 
+def test_the_pass_rmses_are_those_of_gpcore_metrics_on_tiled_references_bit_for_bit():
+    """The pass broadcasts the references over the noise ratios' copies instead of tiling them: the same
+    operations, so the same bits as gpcore.metrics on the tiled matrices; a NaN floor gives NaN there."""
+    import dataclasses
+
+    from gpcore.metrics import clamped_values, log_values, rmse_where_defined
+
+    data, _ = _datasets(n=80, rotations=(0, 1, 2), clamp_quantile=0.9, res={"width": 128, "height": 64})  # 8192 px
+    data = dataclasses.replace(data, log_floor=np.where(np.arange(len(data.labels)) == 1, np.nan, data.log_floor))
+    ev = SharedEvaluator("ks", data)
+    rng = np.random.default_rng(3)
+    for members, copies in (([0, 1, 2, 3, 4, 5], 1), ([1, 4], 5), ([0, 2, 5], 3)):
+        pred = np.tile(data.reference[:, members], copies) * rng.uniform(0.5, 1.5, (len(data.reference),
+                                                                                  copies * len(members)))
+        pred[:7] = -0.1  # below 0: the log RMSE's max(., 0) bites
+        got = ev._prediction_errors(pred, members, copies)
+        ref = np.tile(data.reference[:, members], copies)
+        clamp, floor = np.tile(data.clamp[members], copies), np.tile(data.log_floor[members], copies)
+        expected = {"rmse": rmse(pred, ref), "rmse_sa": rmse(pred, ref, data.weights),
+                    "rmse_clamped": rmse(clamped_values(pred, clamp), clamped_values(ref, clamp)),
+                    "rmse_log": rmse_where_defined(log_values(pred, floor), log_values(ref, floor))}
+        for f, values in expected.items():
+            assert np.array_equal(got[f], values, equal_nan=True), f
+        assert np.isnan(got["rmse_log"]).sum() == copies * (1 in members)
+    bad = np.tile(data.reference[:, :2], 2)
+    bad[3, 1] = np.nan
+    with pytest.raises(ValueError, match="non-finite"):
+        ev._prediction_errors(bad, [0, 1], 2)
+
+
 # ------------------------------------------------------------------ recovery of known hyperparameters
 def _fisher_std(X, ls, sn):
     """Cramer-Rao standard deviations of (ln ls, ln sn') for a GP sf2 (ks(ls) + sn'^2 I), sf2 free."""

@@ -28,6 +28,8 @@ rule reconstruct:
     benchmark:
         "results/benchmarks/reconstruct/{kernel}_N{n}.tsv"
     threads: 1
+    # the N = 4000 jobs first: started last, one ran alone on the 2 cores for a minute
+    priority: largest_n_first
     resources:
         mem_mb=RECONSTRUCT_RESOURCES.mem_mb,
         runtime=RECONSTRUCT_RESOURCES.runtime,
