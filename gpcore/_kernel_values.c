@@ -10,7 +10,8 @@
  * Every step is the one gpcore.kernels.Kernel.__call__ takes in numpy, in the same order and with the
  * same rounding (no fused multiply-add: setup.py builds with -ffp-contract=off; comparisons written so
  * that a NaN passes through, as numpy's minimum and maximum let it). So kp0 and kp1 are equal to the
- * numpy values bit for bit. Only exp (ks) and pow (kgd) differ: libmvec's vector versions (four lanes
+ * numpy values bit for bit, and so is kgd at sg = 1.5 and 1.25 (exponents 1 and 0.5, which numpy's power
+ * and this take as the identity and sqrt). Only exp (ks) and pow (kgd) differ: libmvec's vector versions (four lanes
  * where the CPU has AVX2, else two: the module's LANES) are within 4 ulp of the correctly rounded
  * result (glibc's stated bound), against numpy's scalar calls. Every element goes through the vector
  * call (a short last group padded), so a value depends on its distance alone, not on where it sits.
@@ -124,7 +125,14 @@ __attribute__((target_clones("avx2", "default"))) static void kernel_row(int kin
     default: /* KGD: 1 - sg (r/2)^(2 sg - 2) */
         for (i = 0; i < m; i++)
             out[i] = r[i] * 0.5;
-        exp_or_pow(out, m, 1, 2.0 * v - 2.0);
+        /* numpy's power takes exponents 1 and 0.5 as the identity and sqrt (exact, and correctly rounded):
+         * so does this, which keeps sg = 1.5 and 1.25 equal to numpy's values bit for bit */
+        if (2.0 * v - 2.0 == 0.5) {
+            for (i = 0; i < m; i++)
+                out[i] = sqrt(out[i]);
+        } else if (2.0 * v - 2.0 != 1.0) {
+            exp_or_pow(out, m, 1, 2.0 * v - 2.0);
+        }
         for (i = 0; i < m; i++) {
             double t = out[i] * v;
             double k = 1.0 - t;

@@ -370,8 +370,10 @@ needs_compiled = pytest.mark.skipif(kernels._compiled is None, reason="gpcore._k
 
 
 @needs_compiled
-@pytest.mark.parametrize("name,value", [c for c in ALL if c[0] in ("kp0", "kp1")] + [("kp0", 0.02), ("kp1", 4.0)])
-def test_compiled_kp0_and_kp1_equal_the_numpy_steps_bit_for_bit(name, value):
+@pytest.mark.parametrize("name,value", [c for c in ALL if c[0] in ("kp0", "kp1")] + [("kp0", 0.02), ("kp1", 4.0),
+                                                                                       ("kgd", 1.5), ("kgd", 1.25)])
+def test_compiled_values_without_exp_or_pow_equal_the_numpy_steps_bit_for_bit(name, value):
+    """kp0, kp1, and kgd at sg = 1.5 and 1.25, whose exponents 1 and 0.5 both paths take as the identity and sqrt."""
     k, r = build(name, value), distances_with_edges(1)
     assert np.array_equal(k(r), k.numpy_values(r), equal_nan=True)
 
