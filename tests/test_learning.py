@@ -575,6 +575,28 @@ def test_learning_in_half_turn_blocks_finds_the_optima_of_the_whole_factorisatio
             assert a["noise_ratio"] == pytest.approx(b["noise_ratio"], rel=1e-6)
 
 
+@pytest.mark.skipif(kernels._compiled is None, reason="gpcore._kernel_values is not built")
+@pytest.mark.parametrize("kernel", ["ks", "kgd"])
+def test_learning_with_compiled_kernel_values_finds_the_optima_of_the_numpy_path(kernel, monkeypatch):
+    """Issue 13's learned-optimum test for the compiled kernel values (libmvec's exp and pow, within 4 ulp of
+    numpy's): the same records at reduced N, far inside the 0.02-nat and 0.2 % bar (kp0 and kp1 take the same
+    values bit for bit: tests/test_kernels.py)."""
+    data = _datasets(n=200, rotations=(0, 1, 2))[0]
+    settings = dict(noise_ratio_bounds=(1e-3, 2.0), grid=5, levels={"mle": 3, "rmse": 1, "rmse_clamped": 1})
+    compiled = learn(SharedEvaluator(kernel, data, mean="gls"), **settings)
+    monkeypatch.setattr(kernels, "KERNEL_VALUES", "numpy")
+    numpy_path = learn(SharedEvaluator(kernel, data, mean="gls"), **settings)
+    for a, b in zip(compiled.records, numpy_path.records):
+        assert (a["criterion"], a["scene"], a["r"], a["flagged"]) == (b["criterion"], b["scene"], b["r"], b["flagged"])
+        if a["criterion"] == "mle":
+            assert abs(a["objective"] - b["objective"]) < 1e-6  # nats (the bar: 0.02)
+        else:
+            assert a["objective"] == pytest.approx(b["objective"], rel=1e-8)  # (the bar: 0.2 %)
+        if not a["flagged"]:
+            assert a["value"] == pytest.approx(b["value"], rel=1e-6)
+            assert a["noise_ratio"] == pytest.approx(b["noise_ratio"], rel=1e-6)
+
+
 def test_the_work_summary_counts_what_the_evaluator_did():
     data, _ = _datasets()
     ev = SharedEvaluator("kp1", data, band_min_points=3)
