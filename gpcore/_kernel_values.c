@@ -47,34 +47,32 @@ static const double EXACT_R2 = 1e-2;
 
 enum { KS = 0, KP0 = 1, KP1 = 2, KGD = 3, KINDS = 4 };
 
-/* x[i] = exp(x[i]) (pow(x[i], a) when with_pow) for i < m, two lanes at a time; a short last group is
- * padded, so that every element takes the same call */
-static void exp_or_pow_2(double *x, Py_ssize_t m, int with_pow, double a)
-{
-    const __m128d va = _mm_set1_pd(a);
-    double pad[2] = {1.0, 1.0};
-    for (Py_ssize_t i = 0; i < m; i += 2) {
-        double *p = i + 2 <= m ? x + i : memcpy(pad, x + i, sizeof(double) * (m - i));
-        __m128d y = _mm_loadu_pd(p);
-        _mm_storeu_pd(p, with_pow ? _ZGVbN2vv_pow(y, va) : _ZGVbN2v_exp(y));
-        if (p == pad)
-            memcpy(x + i, pad, sizeof(double) * (m - i));
+/* x[i] = exp(x[i]) (pow(x[i], a) when with_pow) for i < m, LANES at a time with libmvec's vector type VEC
+ * and its SET1/LOAD/STORE intrinsics; a short last group is padded, so that every element takes the same
+ * call. One definition, two instances: two lanes (SSE2) and four (AVX2). */
+#define DEFINE_EXP_OR_POW(NAME, ATTRIBUTE, LANES, VEC, SET1, LOAD, STORE, EXP, POW)                        \
+    ATTRIBUTE static void NAME(double *x, Py_ssize_t m, int with_pow, double a)                         \
+    {                                                                                                   \
+        const VEC va = SET1(a);                                                                         \
+        double pad[LANES];                                                                              \
+        for (Py_ssize_t i = 0; i < m; i += LANES) {                                                     \
+            double *p = x + i;                                                                          \
+            if (i + LANES > m) {                                                                        \
+                for (int j = 0; j < LANES; j++)                                                         \
+                    pad[j] = i + j < m ? x[i + j] : 1.0;                                                \
+                p = pad;                                                                                \
+            }                                                                                           \
+            VEC y = LOAD(p);                                                                            \
+            STORE(p, with_pow ? POW(y, va) : EXP(y));                                                   \
+            if (p == pad)                                                                               \
+                memcpy(x + i, pad, sizeof(double) * (m - i));                                           \
+        }                                                                                               \
     }
-}
 
-/* the same, four lanes at a time (AVX2) */
-__attribute__((target("avx2"))) static void exp_or_pow_4(double *x, Py_ssize_t m, int with_pow, double a)
-{
-    const __m256d va = _mm256_set1_pd(a);
-    double pad[4] = {1.0, 1.0, 1.0, 1.0};
-    for (Py_ssize_t i = 0; i < m; i += 4) {
-        double *p = i + 4 <= m ? x + i : memcpy(pad, x + i, sizeof(double) * (m - i));
-        __m256d y = _mm256_loadu_pd(p);
-        _mm256_storeu_pd(p, with_pow ? _ZGVdN4vv_pow(y, va) : _ZGVdN4v_exp(y));
-        if (p == pad)
-            memcpy(x + i, pad, sizeof(double) * (m - i));
-    }
-}
+DEFINE_EXP_OR_POW(exp_or_pow_2, , 2, __m128d, _mm_set1_pd, _mm_loadu_pd, _mm_storeu_pd, _ZGVbN2v_exp,
+                  _ZGVbN2vv_pow)
+DEFINE_EXP_OR_POW(exp_or_pow_4, __attribute__((target("avx2"))), 4, __m256d, _mm256_set1_pd, _mm256_loadu_pd,
+                  _mm256_storeu_pd, _ZGVdN4v_exp, _ZGVdN4vv_pow)
 
 /* the widest of the two the CPU runs (PyInit__kernel_values), and its lane count */
 static void (*exp_or_pow)(double *, Py_ssize_t, int, double) = exp_or_pow_2;
@@ -127,11 +125,12 @@ __attribute__((target_clones("avx2", "default"))) static void kernel_row(int kin
             out[i] = r[i] * 0.5;
         /* numpy's power takes exponents 1 and 0.5 as the identity and sqrt (exact, and correctly rounded):
          * so does this, which keeps sg = 1.5 and 1.25 equal to numpy's values bit for bit */
-        if (2.0 * v - 2.0 == 0.5) {
+        const double exponent = 2.0 * v - 2.0;
+        if (exponent == 0.5) {
             for (i = 0; i < m; i++)
                 out[i] = sqrt(out[i]);
-        } else if (2.0 * v - 2.0 != 1.0) {
-            exp_or_pow(out, m, 1, 2.0 * v - 2.0);
+        } else if (exponent != 1.0) {
+            exp_or_pow(out, m, 1, exponent);
         }
         for (i = 0; i < m; i++) {
             double t = out[i] * v;

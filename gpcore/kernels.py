@@ -34,7 +34,9 @@ vector maths library is: x86_64 Linux) takes the numpy steps of
 :meth:`Kernel.numpy_values` in one pass, with the same rounding, except that
 ``exp`` (``ks``) and ``pow`` (``kgd``) are glibc's vector versions, within 4
 ulp of the correctly rounded value, where numpy's scalar calls are within 1.
-``kp0`` and ``kp1`` are equal on both paths bit for bit. From unit vectors
+``kp0`` and ``kp1`` are equal on both paths bit for bit, and so is ``kgd`` at
+``sg = 1.5`` and ``1.25`` (exponents 1 and 0.5: the identity and ``sqrt``
+on both). From unit vectors
 (:meth:`Kernel.of_directions`) the compiled path also computes the chordal
 distances in the same pass, to rounding as :func:`gpcore.sphere.chordal_distances`
 does. The numpy path is used
