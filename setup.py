@@ -1,5 +1,5 @@
 """The one compiled part: gpcore._kernel_values (gpcore/_kernel_values.c), kernel values with glibc's
-vector exp and pow. It is optional: where it cannot be built (no C compiler, no x86_64 glibc), the
+vector exp and log. It is optional: where it cannot be built (no C compiler, no x86_64 glibc), the
 install goes on and gpcore.kernels computes the same kernels in numpy (gpcore.kernels.KERNEL_VALUES
 tells which path a run took). The rest of the project's metadata is in pyproject.toml."""
 from setuptools import Extension, setup

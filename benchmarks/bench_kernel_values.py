@@ -2,7 +2,7 @@
 
 :data:`gpcore.kernels.KERNEL_VALUES` is ``"compiled"`` where ``gpcore/_kernel_values.c`` is built: the
 numpy steps of :meth:`gpcore.kernels.Kernel.numpy_values` in one pass, with glibc's vector ``exp``
-(``ks``) and ``pow`` (``kgd``). One BLAS thread, one process, both paths one after the other; this prints:
+(``ks``), and ``kgd``'s power as ``exp(a log x)`` with its vector ``exp`` and ``log``. One BLAS thread, one process, both paths one after the other; this prints:
 
 - **values**: nanoseconds per kernel value on an RMSE pass's row block (64 rows of ``n`` distances to a
   Fibonacci set; median of ``--repeats``) by each path, and the largest difference between the paths in

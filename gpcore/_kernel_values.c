@@ -1,4 +1,4 @@
-/* Kernel values k(r) of gpcore.kernels in one pass, with glibc's vector exp and pow (libmvec).
+/* Kernel values k(r) of gpcore.kernels in one pass, with glibc's vector exp and log (libmvec).
  *
  * values(kind, r, v, out) writes k(r) for the float64 distances r (1-D or 2-D, any strides) into out
  * (float64, C-contiguous, the shape of r). kind is the index of the kernel in KINDS: ks, kp0, kp1, kgd;
@@ -11,9 +11,10 @@
  * same rounding (no fused multiply-add: setup.py builds with -ffp-contract=off; comparisons written so
  * that a NaN passes through, as numpy's minimum and maximum let it). So kp0 and kp1 are equal to the
  * numpy values bit for bit, and so is kgd at sg = 1.5 and 1.25 (exponents 1 and 0.5, which numpy's power
- * and this take as the identity and sqrt). Only exp (ks) and pow (kgd) differ: libmvec's vector versions (four lanes
- * where the CPU has AVX2, else two: the module's LANES) are within 4 ulp of the correctly rounded
- * result (glibc's stated bound), against numpy's scalar calls. Every element goes through the vector
+ * and this take as the identity and sqrt). Only exp (ks) and the power (kgd) differ: libmvec's vector exp and
+ * log (four lanes where the CPU has AVX2, else two: the module's LANES) are within 4 ulp of the correctly
+ * rounded result (glibc's stated bound), against numpy's scalar calls, and the power is exp(a log x)
+ * (DEFINE_EXP_OR_POW gives its error). Every element goes through the vector
  * call (a short last group padded), so a value depends on its distance alone, not on where it sits.
  *
  * The module exists only where libmvec does (x86_64 with glibc): elsewhere the build fails, setup.py
@@ -34,9 +35,9 @@
 
 /* libmvec's entry points (x86_64 vector function ABI): two lanes (SSE2, every x86_64) and four (AVX2) */
 __m128d _ZGVbN2v_exp(__m128d);
-__m128d _ZGVbN2vv_pow(__m128d, __m128d);
+__m128d _ZGVbN2v_log(__m128d);
 __m256d _ZGVdN4v_exp(__m256d);
-__m256d _ZGVdN4vv_pow(__m256d, __m256d);
+__m256d _ZGVdN4v_log(__m256d);
 
 /* kernel values below this in magnitude are 0 (gpcore.kernels._TINY) */
 static const double TINY = 1e-30;
@@ -47,10 +48,15 @@ static const double EXACT_R2 = 1e-2;
 
 enum { KS = 0, KP0 = 1, KP1 = 2, KGD = 3, KINDS = 4 };
 
-/* x[i] = exp(x[i]) (pow(x[i], a) when with_pow) for i < m, LANES at a time with libmvec's vector type VEC
- * and its SET1/LOAD/STORE intrinsics; a short last group is padded, so that every element takes the same
- * call. One definition, two instances: two lanes (SSE2) and four (AVX2). */
-#define DEFINE_EXP_OR_POW(NAME, ATTRIBUTE, LANES, VEC, SET1, LOAD, STORE, EXP, POW)                        \
+/* x[i] = exp(x[i]) (x[i]^a = exp(a log x[i]) when with_pow) for i < m, LANES at a time with libmvec's vector
+ * type VEC and its SET1/LOAD/STORE/MUL intrinsics; a short last group is padded, so that every element takes
+ * the same call. One definition, two instances: two lanes (SSE2) and four (AVX2).
+ *
+ * The power is exp(a log x) rather than libmvec's pow, which is slower (benchmarks/bench_kernel_values.py):
+ * exp and log are each within 4 ulp, so x^a carries 4 ulp of relative error plus log's 4 ulp times |a log x|. Since
+ * |a log x| x^a <= 1/e, the absolute error stays below 4 ulp (x^a + 1/e) of 1 for x in [0, 1], kgd's range
+ * (tests/test_kernels.py). x = 0 gives exp(-inf) = 0 and x = 1 gives exp(0) = 1 exactly, as pow does. */
+#define DEFINE_EXP_OR_POW(NAME, ATTRIBUTE, LANES, VEC, SET1, LOAD, STORE, MUL, EXP, LOG)                   \
     ATTRIBUTE static void NAME(double *x, Py_ssize_t m, int with_pow, double a)                         \
     {                                                                                                   \
         const VEC va = SET1(a);                                                                         \
@@ -63,16 +69,18 @@ enum { KS = 0, KP0 = 1, KP1 = 2, KGD = 3, KINDS = 4 };
                 p = pad;                                                                                \
             }                                                                                           \
             VEC y = LOAD(p);                                                                            \
-            STORE(p, with_pow ? POW(y, va) : EXP(y));                                                   \
+            if (with_pow)                                                                               \
+                y = MUL(va, LOG(y));                                                                    \
+            STORE(p, EXP(y));                                                                           \
             if (p == pad)                                                                               \
                 memcpy(x + i, pad, sizeof(double) * (m - i));                                           \
         }                                                                                               \
     }
 
-DEFINE_EXP_OR_POW(exp_or_pow_2, , 2, __m128d, _mm_set1_pd, _mm_loadu_pd, _mm_storeu_pd, _ZGVbN2v_exp,
-                  _ZGVbN2vv_pow)
+DEFINE_EXP_OR_POW(exp_or_pow_2, , 2, __m128d, _mm_set1_pd, _mm_loadu_pd, _mm_storeu_pd, _mm_mul_pd, _ZGVbN2v_exp,
+                  _ZGVbN2v_log)
 DEFINE_EXP_OR_POW(exp_or_pow_4, __attribute__((target("avx2"))), 4, __m256d, _mm256_set1_pd, _mm256_loadu_pd,
-                  _mm256_storeu_pd, _ZGVdN4v_exp, _ZGVdN4vv_pow)
+                  _mm256_storeu_pd, _mm256_mul_pd, _ZGVdN4v_exp, _ZGVdN4v_log)
 
 /* the widest of the two the CPU runs (PyInit__kernel_values), and its lane count */
 static void (*exp_or_pow)(double *, Py_ssize_t, int, double) = exp_or_pow_2;
@@ -290,7 +298,7 @@ static PyMethodDef methods[] = {
 
 static struct PyModuleDef module = {
     PyModuleDef_HEAD_INIT, "gpcore._kernel_values",
-    "Kernel values in one pass with glibc's vector exp and pow (see gpcore/_kernel_values.c).", -1, methods,
+    "Kernel values in one pass with glibc's vector exp and log (see gpcore/_kernel_values.c).", -1, methods,
 };
 
 PyMODINIT_FUNC PyInit__kernel_values(void)

@@ -32,8 +32,10 @@ Kernel values are computed by one of two paths (:data:`KERNEL_VALUES`): the
 compiled one (``gpcore/_kernel_values.c``, built by ``setup.py`` where glibc's
 vector maths library is: x86_64 Linux) takes the numpy steps of
 :meth:`Kernel.numpy_values` in one pass, with the same rounding, except that
-``exp`` (``ks``) and ``pow`` (``kgd``) are glibc's vector versions, within 4
-ulp of the correctly rounded value, where numpy's scalar calls are within 1.
+``exp`` (``ks``) is glibc's vector version, within 4 ulp of the correctly
+rounded value where numpy's scalar call is within 1, and ``kgd``'s power
+``x^a`` is ``exp(a log x)`` with glibc's vector ``exp`` and ``log``, within
+4 ulp of ``x^a + 1/e`` (the ``1/e`` from log's error times ``|a log x| x^a``).
 ``kp0`` and ``kp1`` are equal on both paths bit for bit, and so is ``kgd`` at
 ``sg = 1.5`` and ``1.25`` (exponents 1 and 0.5: the identity and ``sqrt``
 on both). From unit vectors

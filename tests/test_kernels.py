@@ -382,8 +382,9 @@ def test_compiled_values_without_exp_or_pow_equal_the_numpy_steps_bit_for_bit(na
 @pytest.mark.parametrize("name,value", [c for c in ALL if c[0] in ("ks", "kgd")] + [("ks", 0.005), ("kgd", 1.01),
                                                                                        ("kgd", 1.99)])
 def test_compiled_exp_and_pow_stay_within_their_ulps_of_numpy(name, value):
-    """glibc's vector exp and pow are within 4 ulp of the correctly rounded value (numpy's, within 1): for ks
-    that is 5 ulp of ``k``; kgd's ``1 - sg t`` carries 5 ulp of ``sg t`` plus the final rounding."""
+    """glibc's vector exp is within 4 ulp of the correctly rounded value (numpy's, within 1): for ks that is
+    5 ulp of ``k``. kgd's power ``t = exp(a log x)`` is within 4 ulp of ``t + 1/e`` (gpcore/_kernel_values.c),
+    which this holds to the tighter 5 ulp of ``sg t + |k|`` (``|k| = |1 - sg t|``, so the scale is >= 1)."""
     k, r = build(name, value), distances_with_edges(2)
     got, ref = k(r), k.numpy_values(r)
     assert np.array_equal(np.isnan(got), np.isnan(ref)) and np.array_equal(got == 0, ref == 0)

@@ -578,8 +578,8 @@ def test_learning_in_half_turn_blocks_finds_the_optima_of_the_whole_factorisatio
 @pytest.mark.skipif(kernels._compiled is None, reason="gpcore._kernel_values is not built")
 @pytest.mark.parametrize("kernel", ["ks", "kgd"])
 def test_learning_with_compiled_kernel_values_finds_the_optima_of_the_numpy_path(kernel, monkeypatch):
-    """Issue 13's learned-optimum test for the compiled kernel values (libmvec's exp and pow, within 4 ulp of
-    numpy's): the same records at reduced N, far inside the 0.02-nat and 0.2 % bar (kp0 and kp1 take the same
+    """Issue 13's learned-optimum test for the compiled kernel values (libmvec's exp, and exp(a log x) for
+    kgd's power, within a few ulp of numpy's): the same records at reduced N, far inside the 0.02-nat and 0.2 % bar (kp0 and kp1 take the same
     values bit for bit: tests/test_kernels.py)."""
     data = _datasets(n=200, rotations=(0, 1, 2))[0]
     settings = dict(noise_ratio_bounds=(1e-3, 2.0), grid=5, levels={"mle": 3, "rmse": 1, "rmse_clamped": 1})
