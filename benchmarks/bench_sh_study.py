@@ -13,8 +13,10 @@
    new in one run: the GP solve by the guarded Cholesky of ``Q'`` (old) or
    its two half-turn blocks refined once (:class:`gpcore.half_turn.HalfTurnSolver`),
    and the nested least squares with one normal matrix (old) or its two
-   parity blocks in the axis frame; median seconds, the ratio, and the largest
-   relative difference of the squared errors behind ``Er`` (eq 39).
+   parity blocks in the axis frame, over every point ("classes") and with each
+   half-turn pair's points entering once (``half_turn=True``, the study's path);
+   median seconds, the ratio to old, and the largest relative difference of the
+   squared errors behind ``Er`` (eq 39) from old.
 
 The machine may be shared with other jobs: medians of a few repetitions.
 Usage: ``python benchmarks/bench_sh_study.py [--quick] [--reps R] [--reference N] [--only-half-turn]``
@@ -30,10 +32,11 @@ from threadpoolctl import threadpool_info
 
 from gpcore import kernels, metrics, sh, sh_rotation
 from gpcore.equirect import EquirectLookup, pixel_directions
+from gpcore.half_turn import axis_azimuth, parity
 from gpcore.regression import GaussianProcess
 from gpcore.sh_gp import coefficients_from_fit
 from gpcore.sh_lsq import nested_lsq_errors
-from gpcore.sphere import fibonacci_sphere, random_rotation
+from gpcore.sphere import fibonacci_sphere, random_rotation, rotation_about_z
 from gpstudy import sh_study
 
 
@@ -133,7 +136,7 @@ def half_turn_section(study, ns, reps):
     lmax = study.lmax
     print(f"\n4. half-turn blocks, old vs new ({study._refs.shape[1]} columns, L={lmax}); median seconds of {reps}")
     print(f"   {'n':>6} {'GP old':>7} {'GP new':>7} {'ratio':>6} {'max rel':>8}   "
-          f"{'LSQ old':>7} {'LSQ new':>7} {'ratio':>6} {'max rel':>8}")
+          f"{'LSQ old':>7} {'classes':>7} {'ratio':>6} {'max rel':>8} {'paired':>7} {'ratio':>6} {'max rel':>8}")
 
     def gp_old(X, t):
         gp = GaussianProcess(study.kernel, study.noise_ratio, mean="sample").fit(X, t)
@@ -142,15 +145,23 @@ def half_turn_section(study, ns, reps):
     def gp_new(n, X, t):
         return metrics.prefix_sums((study._gp_coefficients(n, X, t) - study._refs) ** 2, lmax)
 
+    def lsq_classes(X, t):  # the parity blocks over every point: the study's path before the pairs
+        beta = axis_azimuth(len(X))
+        return nested_lsq_errors(X @ rotation_about_z(-beta).T, t, lmax, study.lsq_regularization,
+                                 sh_rotation.rotate_z(study._refs, -beta), classes=parity(lmax))
+
     for n in ns:
         X, t = study.samples(n)
         row = []
-        for old, new in ((lambda: gp_old(X, t), lambda: gp_new(n, X, t)),
-                         (lambda: nested_lsq_errors(X, t, lmax, study.lsq_regularization, study._refs),
-                          lambda: study._lsq_errors(X, t))):
-            a, b = old(), new()
-            t_old, t_new = median_time(old, reps), median_time(new, reps)
-            row.append(f"{t_old:7.2f} {t_new:7.2f} {t_old / t_new:5.2f}x {np.max(np.abs(b / a - 1)):8.1e}")
+        for old, *new in ((lambda: gp_old(X, t), lambda: gp_new(n, X, t)),
+                          (lambda: nested_lsq_errors(X, t, lmax, study.lsq_regularization, study._refs),
+                           lambda: lsq_classes(X, t), lambda: study._lsq_errors(X, t))):
+            a, t_old = old(), median_time(old, reps)
+            cells = [f"{t_old:7.2f}"]
+            for fn in new:
+                b, t_new = fn(), median_time(fn, reps)
+                cells.append(f"{t_new:7.2f} {t_old / t_new:5.2f}x {np.max(np.abs(b / a - 1)):8.1e}")
+            row.append(" ".join(cells))
         print(f"   {n:6d} {row[0]}   {row[1]}")
 
 

@@ -25,7 +25,10 @@ block of ``A = A_lmax``, so with ``A = C C^T`` (lower ``C``) and ``S = C^-1``
 (:func:`nested_lsq_errors`). Where a symmetry of the sample set makes ``A``
 block diagonal over classes of coefficients (each class holding whole
 degrees' worth of its members in degree order), each block is factorised on
-its own, the same way, and the classes' squared errors add.
+its own, the same way, and the classes' squared errors add. Where the set is
+moreover paired by the half turn whose signs label the classes (a Fibonacci
+set in its axis frame), each pair enters ``A`` and ``B^T W t`` through its
+first point (``half_turn``): half the basis values and products.
 """
 
 from __future__ import annotations
@@ -35,6 +38,7 @@ import scipy.linalg
 import scipy.linalg.lapack
 
 from . import sh
+from .half_turn import SYMMETRY_TOLERANCE, parity
 from ._checks import check_integer, check_nonnegative, check_unit_vectors, check_values, check_weights
 from .linalg import guarded_cholesky
 
@@ -93,7 +97,8 @@ def lsq_coefficients(dirs, values, lmax, regularization, weights=None) -> np.nda
     return fact.solve(rhs)
 
 
-def nested_lsq_errors(dirs, values, lmax, regularization, reference, weights=None, classes=None) -> np.ndarray:
+def nested_lsq_errors(dirs, values, lmax, regularization, reference, weights=None, classes=None,
+                      half_turn=False) -> np.ndarray:
     """Squared errors ``|c_L - r_L|^2`` of the degree-``L`` fit for every ``L = 0 .. lmax``.
 
     ``reference`` holds the coefficients ``r`` to compare with, shape
@@ -109,8 +114,25 @@ def nested_lsq_errors(dirs, values, lmax, regularization, reference, weights=Non
     eigenspace of the basis, e.g. :func:`gpcore.half_turn.parity` in a
     Fibonacci set's axis frame, where the dropped blocks hold only the set's
     ~1e-12 asymmetry (an approximation at that level, not rounding).
+
+    ``half_turn=True`` declares the set paired by the half turn about +x,
+    ``x_(n-1-i) = (x, -y, -z)_i`` (the middle point of odd ``n`` on the axis), with
+    equal weights in each pair: a Fibonacci set in the frame of its axis
+    (:func:`gpcore.half_turn.axis_azimuth`). The classes are then the signs
+    ``s`` of :func:`gpcore.half_turn.parity` (``b_s(H x) = s b_s(x)``), and
+    with ``h = floor(n / 2)`` each class's sums run over the first half alone,
+
+        A_s = sum_(i<h) 2 w_i b_s(x_i) b_s(x_i)^T + w_mid b_s b_s^T + lam I,
+        (B^T W t)_s = sum_(i<h) w_i b_s(x_i) (t_i + s t_(n-1-i)) + w_mid b_s t_mid,
+
+    the same sums up to the set's asymmetry (``ValueError`` beyond
+    :data:`gpcore.half_turn.SYMMETRY_TOLERANCE`, or for unequal weights in a pair).
     """
     X, t, lmax, lam, w = _check_inputs(dirs, values, lmax, regularization, weights)
+    if half_turn:
+        if classes is not None:
+            raise ValueError("half_turn takes the classes of gpcore.half_turn.parity: give classes or half_turn")
+        classes = parity(lmax)
     one = t.ndim == 1
     t2 = t[:, None] if one else t
     M = sh.n_coefficients(lmax)
@@ -123,10 +145,7 @@ def nested_lsq_errors(dirs, values, lmax, regularization, reference, weights=Non
     if labels.shape != (M,):
         raise ValueError(f"classes must hold one label per coefficient, shape ({M},), got {labels.shape}")
     r2 = np.broadcast_to(r[:, None] if r.ndim == 1 else r, (M, t2.shape[1]))
-    root_w = np.sqrt(w)
-    Bw = sh.real_sh(lmax, X)
-    Bw *= root_w[:, None]  # W^(1/2) B in place: the only (n, M) array
-    z = Bw.T @ (t2 * root_w[:, None])  # B^T W t
+    Bw, z = _paired_system(X, t2, lmax, w, labels) if half_turn else _weighted_system(X, t2, lmax, w)
     degree = sh.degree_of_index(lmax)
     out = np.zeros((lmax + 1, t2.shape[1]))
     for label in np.unique(labels):
@@ -135,6 +154,41 @@ def nested_lsq_errors(dirs, values, lmax, regularization, reference, weights=Non
         S = _inverse(_factor(_gram(Bw[:, idx], lam), where), where)
         out += _nested_errors(S, S @ z[idx], r2[idx], degree[idx], lmax)
     return out[:, 0] if one else out
+
+
+def _weighted_system(X, t, lmax, w):
+    """``(W^(1/2) B, B^T W t)`` at every point (``W^(1/2) B`` the only ``(n, M)`` array)."""
+    root_w = np.sqrt(w)
+    Bw = sh.real_sh(lmax, X)
+    Bw *= root_w[:, None]
+    return Bw, Bw.T @ (t * root_w[:, None])
+
+
+def _paired_system(X, t, lmax, w, signs):
+    """``(F, z)`` of a half-turn-paired set (:func:`nested_lsq_errors`): ``F^T F`` restricted to a class is
+    that class's ``A_s - lam I``, ``z`` its ``B^T W t``; ``F`` holds the first ``n - h`` points' rows only."""
+    n = len(X)
+    h = n // 2
+    gap = float(np.max(np.abs(X[::-1][:h] - X[:h] * np.array([1.0, -1.0, -1.0])))) if h else 0.0
+    if gap > SYMMETRY_TOLERANCE:
+        raise ValueError(f"half_turn: the set is not paired by the half turn about +x: |x_(n-1-i) - H x_i| "
+                         f"reaches {gap:.3g} > {SYMMETRY_TOLERANCE:g}")
+    if not np.array_equal(w[:h], w[::-1][:h]):
+        raise ValueError("half_turn: the weights of the paired points x_i, x_(n-1-i) must be equal")
+    f = np.sqrt(2.0 * w[: n - h])  # row i of F: sqrt(2 w_i) b(x_i), a pair's two points in one row
+    g = f / 2.0  # u_i = g_i (t_i + s t_(n-1-i)), so that f_i g_i = w_i
+    if n % 2:
+        f[h] = g[h] = np.sqrt(w[h])  # the middle point is its own partner, counted once
+    F = sh.real_sh(lmax, X[: n - h])
+    F *= f[:, None]
+    z = np.empty((F.shape[1], t.shape[1]))
+    for s in (1, -1):
+        u = t[: n - h].copy()
+        u[:h] += s * t[::-1][:h]
+        u *= g[:, None]
+        idx = np.flatnonzero(signs == s)
+        z[idx] = F[:, idx].T @ u
+    return F, z
 
 
 def _nested_errors(S, y, r, degree, lmax) -> np.ndarray:

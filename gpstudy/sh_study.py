@@ -51,7 +51,7 @@ import numpy as np
 from gpcore import sh, sh_rotation, spectral
 from gpcore.band_limit import coefficient_band_limit
 from gpcore.equirect import EquirectLookup
-from gpcore.half_turn import HalfTurnSolver, axis_azimuth, parity
+from gpcore.half_turn import HalfTurnSolver, axis_azimuth
 from gpcore.kernels import Kernel
 from gpcore.metrics import prefix_sums
 from gpcore.regression import GaussianProcess
@@ -333,11 +333,13 @@ class SHStudy:
         from the coupled fit's by ~1e-7 relative at most, a measured trade for
         factorisations of order ``M / 2``); the references are turned with the
         set (:func:`gpcore.sh_rotation.rotate_z`), which leaves each degree's
-        error unchanged.
+        error unchanged. In that frame the set's pairs are those of the half
+        turn about +x, so each pair's points enter the normal matrix and
+        ``B^T W t`` once (``half_turn=True``).
         """
         beta = axis_azimuth(len(X))
         return nested_lsq_errors(X @ rotation_about_z(-beta).T, t, self.lmax, self.lsq_regularization,
-                                 rotate_z(self._refs, -beta), classes=parity(self.lmax))
+                                 rotate_z(self._refs, -beta), half_turn=True)
 
     def evaluate(self, n: int, methods=METHODS) -> np.ndarray:
         """``Er`` averaged over rotations, ``(len(methods), S, lmax)``: :meth:`evaluate_rotations` averaged."""

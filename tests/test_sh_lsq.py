@@ -119,3 +119,45 @@ def test_classes_of_an_exactly_block_diagonal_normal_matrix_change_nothing(n):
                            sh_lsq.nested_lsq_errors(Y, t, L, lam, ref), rtol=1e-6)
     with pytest.raises(ValueError, match="one label per coefficient"):
         sh_lsq.nested_lsq_errors(X, t, L, lam, ref, classes=parity(L - 1))
+
+
+def paired_set(h, seed, middle):
+    """Points ``x_(n-1-i) = (x, -y, -z)_i`` exactly, with ``(1, 0, 0)`` in the middle for odd ``n``."""
+    half = random_dirs(h, seed)
+    mid = [np.array([[1.0, 0.0, 0.0]])] if middle else []
+    return np.vstack([half, *mid, (half * np.array([1.0, -1.0, -1.0]))[::-1]])
+
+
+@pytest.mark.parametrize("h, middle", [(20, False), (150, True), (1, True), (1, False)])
+def test_half_turn_pairs_give_the_errors_of_the_parity_classes(h, middle):
+    """Each pair entering through its first point is the same fit: weights equal within each pair only."""
+    from gpcore.half_turn import parity
+
+    L, lam = 8, 1e-3
+    X = paired_set(h, 11, middle)
+    n = len(X)
+    w = np.random.default_rng(3).uniform(0.5, 1.5, n) * 4 * np.pi / n
+    w = np.minimum(w, w[::-1])  # w_i = w_(n-1-i)
+    t = np.random.default_rng(4).normal(size=(n, 3))
+    ref = np.random.default_rng(6).normal(size=((L + 1) ** 2, 3))
+    classes = sh_lsq.nested_lsq_errors(X, t, L, lam, ref, weights=w, classes=parity(L))
+    paired = sh_lsq.nested_lsq_errors(X, t, L, lam, ref, weights=w, half_turn=True)
+    np.testing.assert_allclose(paired, classes, rtol=1e-10)
+    np.testing.assert_allclose(sh_lsq.nested_lsq_errors(X, t[:, 1], L, lam, ref[:, 1], half_turn=True),
+                               sh_lsq.nested_lsq_errors(X, t[:, 1], L, lam, ref[:, 1], classes=parity(L)), rtol=1e-10)
+
+
+def test_half_turn_checks_the_pairs_and_their_weights():
+    from gpcore.half_turn import parity
+
+    X = paired_set(30, 12, True)
+    n, L = len(X), 4
+    t, ref = np.ones(n), np.zeros((L + 1) ** 2)
+    with pytest.raises(ValueError, match="not paired by the half turn"):
+        sh_lsq.nested_lsq_errors(random_dirs(n, 13), t, L, 0.1, ref, half_turn=True)
+    w = np.full(n, 4 * np.pi / n)
+    w[0] *= 1.1
+    with pytest.raises(ValueError, match="weights of the paired points"):
+        sh_lsq.nested_lsq_errors(X, t, L, 0.1, ref, weights=w, half_turn=True)
+    with pytest.raises(ValueError, match="give classes or half_turn"):
+        sh_lsq.nested_lsq_errors(X, t, L, 0.1, ref, classes=parity(L), half_turn=True)
