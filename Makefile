@@ -4,6 +4,7 @@ PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
+TEST_STAMP := $(VENV)/.installed-test
 CLUSTER_STAMP := $(VENV)/.installed-cluster
 CORES  ?= all
 CONFIG ?= config.yaml
@@ -13,8 +14,14 @@ CONFIG ?= config.yaml
 $(STAMP): pyproject.toml setup.py gpcore/_kernel_values.c
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e ".[test]"
+	$(BIN)/python -m pip install --quiet -e .
 	touch $(STAMP)
+
+# pytest, hypothesis and scikit-learn (the tests, `make timing`'s reference fit, the benchmarks): not
+# needed by the workflow, so `make reproduce` does not wait for them
+$(TEST_STAMP): $(STAMP)
+	$(BIN)/python -m pip install --quiet -e ".[test]"
+	touch $(TEST_STAMP)
 
 reproduce: $(STAMP)
 	$(BIN)/snakemake --configfile $(CONFIG) --cores $(CORES)
@@ -26,10 +33,10 @@ smoke: $(STAMP)
 conditions: $(STAMP)
 	$(BIN)/snakemake --configfile $(CONFIG) --cores $(CORES) reports/claims_by_condition.md
 
-test: $(STAMP)
+test: $(TEST_STAMP)
 	$(BIN)/python -m pytest
 
-$(CLUSTER_STAMP): $(STAMP)
+$(CLUSTER_STAMP): $(TEST_STAMP)
 	$(BIN)/python -m pip install --quiet -e ".[test,cluster]"
 	touch $(CLUSTER_STAMP)
 
@@ -43,10 +50,10 @@ stress: $(STAMP)
 	$(BIN)/snakemake --configfile $(CONFIG) --cores $(CORES) reports/stress.md reports/stress.png
 
 # run time against error (README "Run time against error"): its own target, not in `make reproduce`
-timing: $(STAMP)
+timing: $(TEST_STAMP)
 	$(BIN)/snakemake --configfile $(CONFIG) --cores $(CORES) reports/timing.md
 
-bench: $(STAMP)
+bench: $(TEST_STAMP)
 	$(BIN)/python benchmarks/bench_gpcore.py
 
 report: $(STAMP)
