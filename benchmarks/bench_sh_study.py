@@ -116,7 +116,7 @@ def main():
     X = fibonacci_sphere(500 if args.quick else 2000)
     gp = GaussianProcess(kernel, 0.1, mean="sample").fit(X, lookup(X))
     Ls = [5, 10, 20] if args.quick else [10, 30, 50]
-    rows = sh_rotation.fast_rotation_check(gp, [random_rotation(i) for i in range(5)], Ls)
+    rows, _ = sh_rotation.fast_rotation_check(gp, [random_rotation(i) for i in range(5)], Ls)
     print(f"   {'L':>4} {'eq 35':>8} {'IR Wigner':>10} {'quadrature':>11} {'max rel diff':>13}")
     for r in rows:
         diff = max(r["rel_diff_eq35_vs_recursion"], r["rel_diff_eq35_vs_quadrature"])

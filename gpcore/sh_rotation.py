@@ -193,19 +193,21 @@ def rotate(coeffs, R=None, method: str = "recursion", blocks=None) -> np.ndarray
     return out
 
 
-def fast_rotation_check(gp, rotations, lmax_list) -> list[dict]:
-    """Eq 35 against Wigner-D rotation of the GP coefficients, per ``L`` in ``lmax_list``.
+def fast_rotation_check(gp, rotations, lmax_list) -> tuple[list[dict], list[dict]]:
+    """Eq 35 against Wigner-D rotation of the GP coefficients, per ``L`` in ``lmax_list``: ``(rows, times)``.
 
     ``gp`` is a fitted :class:`gpcore.regression.GaussianProcess` (one data
     column). For each rotation ``R``: ``c*`` of the rotated sample set by eq 35
     (:func:`gpcore.sh_gp.coefficients_from_fit` with ``rotation=R``: ``alpha``
     kept, ``B`` recomputed at ``R X``) versus ``D(R) c*`` by the
-    Ivanic-Ruedenberg recursion and by the exact quadrature. Returns one row
-    per ``L``: the largest relative differences ``|a - b| / |c*|`` over the
+    Ivanic-Ruedenberg recursion and by the exact quadrature. ``rows`` has one
+    row per ``L``: the largest relative differences ``|a - b| / |c*|`` over the
     rotations and the median wall time per rotation of each path (the Wigner
-    paths include building ``D(R)``).
+    paths include building ``D(R)``); ``times`` one row per ``(L, rotation,
+    method)`` with its wall time ``ms``, so that the paths can be compared
+    paired over the rotations.
     """
-    rows = []
+    rows, timed = [], []
     rotations = [check_rotation(R) for R in rotations]
     for L in lmax_list:
         a = spectral.legendre_coefficients(gp.kernel, int(L))
@@ -234,4 +236,6 @@ def fast_rotation_check(gp, rotations, lmax_list) -> list[dict]:
                 **{f"ms_per_rotation_{k}": 1e3 * float(np.median(v)) for k, v in times.items()},
             }
         )
-    return rows
+        timed += [{"L": int(L), "rotation": i, "method": m, "ms": 1e3 * v[i]}
+                  for m, v in times.items() for i in range(len(rotations))]
+    return rows, timed

@@ -191,33 +191,45 @@ def _E_with_target_claims(res, scenes, paper: pd.DataFrame) -> list:
     return rows
 
 
-def _rotation_claims(rotation: pd.DataFrame) -> list:
+def _rotation_claims(rotation: pd.DataFrame, times: pd.DataFrame) -> list:
     """Eq 35 equals the Wigner-D rotation (to rounding) and is faster than it at the largest L.
 
-    Both come from the rotation check's maxima and medians over its rotations,
-    which have no standard error: ``spread`` is empty, ``n_cases`` the rotations.
+    The first is the rotation check's maximum over its rotations (no standard
+    error: ``spread`` is empty, ``n_cases`` the rotations). The second is an
+    ordering claim, time(eq 35) < time(Ivanic-Ruedenberg ``D(R) c``), judged on
+    the two paths' wall times paired over the rotations (``times``, one row per
+    ``(L, rotation, method)``, :func:`gpcore.sh_rotation.fast_rotation_check`)
+    by :func:`gpreport.claims.paired_order`: a speed-up within the rotations'
+    timing noise is a tie, not a verdict that flips from run to run.
     """
     if not len(rotation):
         return []
     diff = float(rotation[["rel_diff_eq35_vs_recursion", "rel_diff_eq35_vs_quadrature"]].to_numpy().max())
     last = rotation.iloc[-1]
-    speed = float(last["ms_per_rotation_recursion"] / last["ms_per_rotation_eq35"])
+    L = int(last["L"])
     count = int(last["rotations"]) if "rotations" in rotation.columns else np.nan
+    at_L = times[times["L"] == L].pivot(index="rotation", columns="method", values="ms")
+    outcomes, note = [], f"no per-rotation times at L = {L}"
+    if {"eq35", "recursion"} <= set(at_L.columns) and len(at_L):
+        case = paired_order(at_L["eq35"].to_numpy(), at_L["recursion"].to_numpy())
+        outcomes = [case.outcome]
+        note = (f"time(eq 35) < time(Ivanic-Ruedenberg D(R) c) paired over {case.n} rotations: median "
+                f"{at_L['eq35'].median():.3g} ms against {at_L['recursion'].median():.3g} ms (ratio "
+                f"{at_L['recursion'].median() / at_L['eq35'].median():.3g}), mean difference "
+                f"{case.mean_difference:.3g} +- {case.standard_error:.2g} ms; the paper claims eq 35 is faster")
     return [claim_row("rotation.eq35_equals_wigner", SOURCE, 0.0, diff, ROTATION_EQUAL, "absolute",
                       f"largest |c_eq35 - D(R) c*| / |c*| over the rotations and L = {', '.join(map(str, rotation['L']))}",
                       n_cases=count),
-            claim_row(f"rotation.eq35_faster_than_wigner.L{int(last['L'])}", SOURCE, 1.0, speed, 0.0, "greater",
-                      "median time(Ivanic-Ruedenberg D(R) c) / median time(eq 35) over the rotations; "
-                      "the paper claims > 1", n_cases=count)]
+            ordering_claim_row(f"rotation.eq35_faster_than_wigner.L{L}", SOURCE, outcomes, note)]
 
 
-def sh_claims(fig6: pd.DataFrame, samples: pd.DataFrame, rotation: pd.DataFrame, paper: pd.DataFrame,
-              res) -> pd.DataFrame:
+def sh_claims(fig6: pd.DataFrame, samples: pd.DataFrame, rotation: pd.DataFrame, rotation_times: pd.DataFrame,
+              paper: pd.DataFrame, res) -> pd.DataFrame:
     """The Section 5.3 claims from the report tables, the study's arrays and the paper's numbers.
 
     ``fig6``/``samples``: :func:`gpreport.sh_tables.figure6_table` and
     :func:`~gpreport.sh_tables.samples_needed_table`; ``rotation``: the
-    rotation check; ``paper``: :func:`gpreport.paper_values.figure6`
+    rotation check and ``rotation_times`` its per-rotation times; ``paper``: :func:`gpreport.paper_values.figure6`
     (``quantity, target, L, method, value``); ``res``: the arrays of
     :func:`gpstudy.sh_study.run_study` (the per-rotation E), its scenes in
     the order of ``fig6``.
@@ -225,5 +237,5 @@ def sh_claims(fig6: pd.DataFrame, samples: pd.DataFrame, rotation: pd.DataFrame,
     scenes = list(dict.fromkeys(fig6.loc[fig6["scene"] != MEDIAN, "scene"]))
     rows = (_E_claims(fig6, paper) + _sample_claims(samples, paper) + _fewer_claims(samples)
             + _ipi_worse_claims(fig6) + _E_with_L_claims(res, scenes) + _E_with_target_claims(res, scenes, paper)
-            + _rotation_claims(rotation))
+            + _rotation_claims(rotation, rotation_times))
     return claims_frame(rows)

@@ -447,10 +447,10 @@ def run_study(study: SHStudy, n_min: int, n_max: int, tolerance: float, targets,
 
 
 # --------------------------------------------------------------------------- the rotation check
-def rotation_study(kernel, noise_ratio, lookup, n, lmax_list, count, seed) -> list[dict]:
+def rotation_study(kernel, noise_ratio, lookup, n, lmax_list, count, seed) -> tuple[list[dict], list[dict]]:
     """The fast-rotation check of the report: GP fit of ``lookup`` at ``n`` Fibonacci points,
     ``count`` uniformly random rotations (``SeedSequence([seed, 35, i])``), then
-    :func:`gpcore.sh_rotation.fast_rotation_check`."""
+    :func:`gpcore.sh_rotation.fast_rotation_check` (its rows and per-rotation times)."""
     X = fibonacci_sphere(int(n))
     gp = GaussianProcess(kernel, noise_ratio, mean="sample").fit(X, lookup(X))
     rotations = [random_rotation(np.random.SeedSequence([int(seed), 35, i])) for i in range(int(count))]

@@ -45,6 +45,13 @@ def paper_frame(rows):
 
 
 NO_ROTATION = pd.DataFrame(columns=["L"])
+NO_TIMES = pd.DataFrame(columns=["L", "rotation", "method", "ms"])
+
+
+def rotation_times(L, eq35, recursion):
+    """The rotation check's per-rotation times: ``eq35`` and ``recursion`` ms, paired by position."""
+    return pd.DataFrame([{"L": L, "rotation": i, "method": m, "ms": float(v)}
+                         for m, ms in (("eq35", eq35), ("recursion", recursion)) for i, v in enumerate(ms)])
 
 
 # ----------------------------------------------------------------------------- fixed membership
@@ -96,7 +103,7 @@ def test_no_fixed_member_gives_empty_medians_and_unevaluated_claims():
     med = t[t["scene"] == "median"]
     assert med["E_ipi"].isna().all() and (med["members"] == 0).all()
     paper = paper_frame([("E_ipi", 0.01, 2, "ipi", 20.0)])
-    row = sh_claims.sh_claims(t, sh_tables.samples_needed_table(res, ["a", "b"], [2]), NO_ROTATION, paper, res)
+    row = sh_claims.sh_claims(t, sh_tables.samples_needed_table(res, ["a", "b"], [2]), NO_ROTATION, NO_TIMES, paper, res)
     row = row.set_index("claim").loc["figure6.E_ipi.L2.Er1.0%"]
     assert row["verdict"] == "not evaluated" and row["n_cases"] == 0
 
@@ -109,7 +116,7 @@ def test_E_claims_come_from_the_fixed_members_with_their_spread():
     res = hand_made(D, status=status)
     t = sh_tables.figure6_table(res, ["a", "b", "c"])
     paper = paper_frame([("E_ipi", 0.01, 2, "ipi", 25.0), ("E_ipi", 0.01, 9, "ipi", 25.0)])
-    cl = sh_claims.sh_claims(t, sh_tables.samples_needed_table(res, list("abc"), [2]), NO_ROTATION, paper, res)
+    cl = sh_claims.sh_claims(t, sh_tables.samples_needed_table(res, list("abc"), [2]), NO_ROTATION, NO_TIMES, paper, res)
     row = cl.set_index("claim").loc["figure6.E_ipi.L2.Er1.0%"]
     assert row["reproduced"] == pytest.approx(20.0) and row["spread"] == pytest.approx(10.0)
     assert row["n_cases"] == 2 and row["verdict"] == "reproduced" and "a, b" in row["note"]
@@ -120,7 +127,7 @@ def test_E_claims_come_from_the_fixed_members_with_their_spread():
 def claims_of(res, scenes, degrees=(3,), paper=None):
     t = sh_tables.figure6_table(res, scenes)
     s = sh_tables.samples_needed_table(res, scenes, degrees)
-    return sh_claims.sh_claims(t, s, NO_ROTATION, paper_frame([]) if paper is None else paper, res).set_index("claim")
+    return sh_claims.sh_claims(t, s, NO_ROTATION, NO_TIMES, paper_frame([]) if paper is None else paper, res).set_index("claim")
 
 
 def test_ipi_worse_than_gp_per_scene_holds_reversed_tie():
@@ -208,6 +215,26 @@ def test_rotation_claims_count_their_rotations():
                          "ms_per_rotation_eq35": 1.0}])
     res = hand_made(np.full((1, 3, 1), 10.0))
     t, s = sh_tables.figure6_table(res, ["a"]), sh_tables.samples_needed_table(res, ["a"], [3])
-    cl = sh_claims.sh_claims(t, s, rot, paper_frame([]), res).set_index("claim")
+    noise = np.random.default_rng(3).normal(0.0, 0.02, 7)
+    cl = sh_claims.sh_claims(t, s, rot, rotation_times(5, 1.0 + noise, 2.0 + noise[::-1]), paper_frame([]),
+                             res).set_index("claim")
     assert cl.loc["rotation.eq35_equals_wigner", "n_cases"] == 7 and np.isnan(cl.loc["rotation.eq35_equals_wigner", "spread"])
     assert cl.loc["rotation.eq35_faster_than_wigner.L5", "verdict"] == "reproduced"
+
+
+@pytest.mark.parametrize("eq35, recursion, verdict", [
+    ([1.0, 1.2, 0.9, 1.1, 1.0], [1.1, 1.0, 1.0, 1.2, 0.95], "tie"),  # a 2 % speed-up inside 10 % timing noise
+    ([2.0, 2.1, 1.9, 2.0], [1.0, 1.05, 0.95, 1.0], "differs"),  # eq 35 slower on every rotation
+    ([1.0, 1.01, 0.99], [1.005, 1.015, 0.995], "tie"),  # consistently faster, by less than the 1 % margin
+])
+def test_the_speed_claim_is_judged_paired_over_rotations(eq35, recursion, verdict):
+    """time(eq 35) < time(D(R) c) is an ordering claim: the per-rotation times decide it, or call it a tie."""
+    rot = pd.DataFrame([{"L": 5, "n": 100, "rotations": len(eq35), "rel_diff_eq35_vs_recursion": 1e-15,
+                         "rel_diff_eq35_vs_quadrature": 2e-15, "ms_per_rotation_recursion": np.median(recursion),
+                         "ms_per_rotation_eq35": np.median(eq35)}])
+    res = hand_made(np.full((1, 3, 1), 10.0))
+    t, s = sh_tables.figure6_table(res, ["a"]), sh_tables.samples_needed_table(res, ["a"], [3])
+    times = pd.concat([rotation_times(5, eq35, recursion), rotation_times(3, recursion, eq35)])  # only L = 5 counts
+    row = sh_claims.sh_claims(t, s, rot, times, paper_frame([]), res).set_index("claim").loc[
+        "rotation.eq35_faster_than_wigner.L5"]
+    assert row["verdict"] == verdict and row["n_cases"] == 1 and f"paired over {len(eq35)} rotations" in row["note"]

@@ -113,8 +113,13 @@ def test_eq35_rotation_equals_refit_on_rotated_samples_and_wigner():
     c = coefficients_from_fit(gp, L)
     refit = coefficients_from_fit(GaussianProcess(k, 0.1, mean="sample").fit(X @ R.T, t), L)
     np.testing.assert_allclose(sh_rotation.rotate(c, R), refit, atol=1e-10 * np.abs(c).max())
-    rows = sh_rotation.fast_rotation_check(gp, [R, random_rotation(22)], [4, 12])
+    rows, times = sh_rotation.fast_rotation_check(gp, [R, random_rotation(22)], [4, 12])
     assert [r["L"] for r in rows] == [4, 12]
+    assert len(times) == 2 * 2 * 3 and {t["method"] for t in times} == {"eq35", "recursion", "quadrature"}
+    for r in rows:  # the medians of the rows are those of the per-rotation times
+        for key in ("eq35", "recursion", "quadrature"):
+            ms = [t["ms"] for t in times if t["L"] == r["L"] and t["method"] == key]
+            assert len(ms) == 2 and r[f"ms_per_rotation_{key}"] == pytest.approx(np.median(ms))
     for r in rows:
         assert r["rotations"] == 2 and r["n"] == 300
         for key in ("rel_diff_eq35_vs_recursion", "rel_diff_eq35_vs_quadrature", "rel_diff_recursion_vs_quadrature"):
@@ -124,8 +129,9 @@ def test_eq35_rotation_equals_refit_on_rotated_samples_and_wigner():
 
 
 def test_rotation_study_runs_on_a_lookup():
-    rows = sh_study.rotation_study(kernels.make("kgd", sg=1.5), 0.1, lambda d: 1 + d[:, 2] ** 2, 100, [3], 2, seed=1)
-    assert len(rows) == 1 and rows[0]["rel_diff_eq35_vs_quadrature"] < 1e-12
+    rows, times = sh_study.rotation_study(kernels.make("kgd", sg=1.5), 0.1, lambda d: 1 + d[:, 2] ** 2, 100, [3], 2,
+                                          seed=1)
+    assert len(rows) == 1 and len(times) == 6 and rows[0]["rel_diff_eq35_vs_quadrature"] < 1e-12
 
 
 def test_validation():

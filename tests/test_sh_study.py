@@ -283,12 +283,14 @@ def test_tables_keep_unreached_targets(toy_study):
     rot = pd.DataFrame([{"L": 5, "rel_diff_eq35_vs_recursion": 1e-15, "rel_diff_eq35_vs_quadrature": 2e-15,
                          "ms_per_rotation_recursion": 2.0, "ms_per_rotation_eq35": 1.0}])
     paper = paper_values.figure6()
-    cl = sh_claims.sh_claims(fig6, samples, rot, paper, res)
+    times = pd.DataFrame([{"L": 5, "rotation": i, "method": m, "ms": ms + 0.01 * i}
+                          for i in range(4) for m, ms in (("eq35", 1.0), ("recursion", 2.0))])
+    cl = sh_claims.sh_claims(fig6, samples, rot, times, paper, res)
     assert set(cl["verdict"]) <= set(claims.VERDICTS)
     assert list(cl.columns) == claims.CLAIM_COLUMNS + ["note"]
     kinds = cl.set_index("claim")["comparison"]
     assert (kinds[kinds.index.str.startswith(("figure6.E_ipi", "samples.gp.", "samples.ratio"))] == "relative").all()
-    assert kinds["rotation.eq35_faster_than_wigner.L5"] == "greater"  # 2 ms / 1 ms > 1
+    assert kinds["rotation.eq35_faster_than_wigner.L5"] == "absolute"  # an ordering claim: 1 ms < 2 ms
     assert cl.loc[cl["claim"] == "rotation.eq35_faster_than_wigner.L5", "verdict"].item() == "reproduced"
     # the paper's L = 30 / L = 50 rows cannot be evaluated at lmax = 5: said so, not dropped
     assert (cl[cl["claim"].str.startswith("figure6.E_ipi.L30")]["verdict"] == "not evaluated").all()
@@ -309,7 +311,10 @@ def test_sh_claims_follow_the_paper_value_file(toy_study, tmp_path):
     changed = text.replace("0.003,30,ipi,18.5", "0.003,4,ipi,20.5").replace(",30,ipi,", ",4,ipi,")
     changed = changed.replace("0.007,50,gp,3300", "0.007,50,gp,3600")
     (tmp_path / "figure6.csv").write_text(changed)
-    cl = sh_claims.sh_claims(fig6, samples, rot, paper_values.figure6(tmp_path / "figure6.csv"), res).set_index("claim")
+    times = pd.DataFrame([{"L": 5, "rotation": i, "method": m, "ms": ms + 0.01 * i}
+                          for i in range(4) for m, ms in (("eq35", 2.0), ("recursion", 1.0))])
+    cl = sh_claims.sh_claims(fig6, samples, rot, times, paper_values.figure6(tmp_path / "figure6.csv"),
+                             res).set_index("claim")
     assert cl.loc["figure6.E_ipi.L4.Er0.3%", "paper"] == 20.5 and "figure6.E_ipi.L30.Er0.3%" not in cl.index
     assert "figure6.E_grows_with_target.L4" in cl.index and "figure6.E_grows_with_target.L30" not in cl.index
     assert cl.loc["samples.gp.L50.Er0.7%", "paper"] == 3600

@@ -145,6 +145,7 @@ rule rotation:
         scene_map(ROTATION_CHECK["scene"]),
     output:
         csv="reports/rotation.csv",
+        times="results/sh/rotation_times.csv",
         md=report("reports/rotation.md", caption="../report/rotation.rst", category="SH study"),
     params:
         sh=SH,
@@ -168,6 +169,7 @@ rule claims_sh:
         figure6="reports/figure6.csv",
         samples="reports/samples_needed.csv",
         rotation="reports/rotation.csv",
+        rotation_times="results/sh/rotation_times.csv",
         study="results/sh/study.npz",
         paper=SH_PAPER,
     output:

@@ -1,4 +1,5 @@
-"""Fast rotation (eq 35) versus Wigner-D rotation of the GP coefficients: agreement and time."""
+"""Fast rotation (eq 35) versus Wigner-D rotation of the GP coefficients: agreement and time (the medians per L,
+and every rotation's time for the paired speed claim)."""
 import pandas as pd
 from threadpoolctl import threadpool_limits
 
@@ -12,10 +13,11 @@ log = script_logging(snakemake)
 threadpool_limits(snakemake.threads)  # BLAS and OpenMP (sphericart) threads = the rule's threads
 c, rc = snakemake.params.sh, snakemake.params.sh["rotation_check"]
 lookup = EquirectLookup(read_values(snakemake.input[0], value=snakemake.params.value))
-rows = sh_study.rotation_study(kernels.make(c["kernel"], **c["hyper"]), c["noise_ratio"], lookup,
-                                  rc["n"], rc["lmax"], rc["rotations"], snakemake.params.seed)
+rows, times = sh_study.rotation_study(kernels.make(c["kernel"], **c["hyper"]), c["noise_ratio"], lookup,
+                                      rc["n"], rc["lmax"], rc["rotations"], snakemake.params.seed)
 table = pd.DataFrame(rows)
 atomic_write_text(snakemake.output.csv, table.to_csv(index=False))
+atomic_write_text(snakemake.output.times, pd.DataFrame(times).to_csv(index=False))
 atomic_write_text(snakemake.output.md, f"# Fast rotation (eq 35), scene {snakemake.params.scene}\n\n"
                   + table.to_markdown(index=False, floatfmt=".3g") + "\n")
 log.info("rotation check:\n%s", table.to_string())
