@@ -8,7 +8,8 @@ one run, and as a ratio to the float64 Cholesky of the same matrix):
 * ``dsytrd``: the Householder tridiagonalisation (the shared form used before the band reduction);
 * ``sy2sb kd=..``: :class:`gpcore.shifted_band.ShiftedBand` at each half-bandwidth (reduction,
   the blocks of ``Q``), and ``per shift``: one band factor plus the half solve of 40 columns
-  (the 8 scenes x 5 rotations of a learning job) through ``Q^T``;
+  (the 8 scenes x 5 rotations of a learning job) through ``Q^T``, for the first shift of a row
+  and for the next ones (``next``: the form keeps ``Q^T Y`` of the same targets);
 * the break-even: the number of shifts from which one form beats one Cholesky per shift;
 * accuracy: the largest difference of ``ln|K + s I|`` and of ``|S^{-1} y|^2`` against the
   guarded Cholesky over the shifts, relative to the Cholesky's value.
@@ -67,11 +68,14 @@ def main(argv=None):
             for kd in args.bandwidths:
                 form = ShiftedBand(K, bandwidth=kd)
                 red = median_time(lambda: ShiftedBand(K, bandwidth=kd), args.reps)
-                shift = median_time(lambda: form.factor(1e-2).solve_lower(Y), args.reps)
+                other = iter([Y, Y[::-1]] * args.reps)  # alternating targets: Q^T Y is applied every time
+                shift = median_time(lambda: form.factor(1e-2).solve_lower(next(other)), args.reps)
+                form.factor(1e-2).solve_lower(Y)
+                again = median_time(lambda: form.factor(1e-2).solve_lower(Y), args.reps)
                 even = f"from {int(np.ceil(red / (chol - shift)))} shifts" if shift < chol else "never"
                 ld, q = accuracy(form, K, Y)
                 print(f"  sy2sb kd={form.kd}: form {red:.3f} s ({red / chol:.2f}), per shift {shift:.4f} s "
-                      f"({shift / chol:.3f}); beats one Cholesky per shift {even}; "
+                      f"({shift / chol:.3f}; next {again:.4f} s, {again / chol:.3f}); beats one Cholesky per shift {even}; "
                       f"rel. error ln|K+sI| {ld:.1e}, quadratic forms {q:.1e}")
 
 

@@ -143,13 +143,25 @@ class ShiftedBand:
         except np.linalg.LinAlgError as err:
             raise np.linalg.LinAlgError(f"{err} ({self.context})") from None
         self._blocks = _wy_blocks(A, tau, self.kd, n)
+        self._last_qt = None  # (B, Q^T B) of the last apply_qt
 
     def apply_qt(self, B: np.ndarray) -> np.ndarray:
-        """``Q^T B`` for ``B`` of shape ``(n,)`` or ``(n, k)`` (a new array)."""
+        """``Q^T B`` for ``B`` of shape ``(n,)`` or ``(n, k)`` (a new array).
+
+        The last ``B`` and its product are kept: every shift of a form whitens
+        the same right-hand sides (the datasets' targets), so a ``B`` equal to
+        the last one gets a copy of the same product, bit for bit, for one
+        comparison instead of the ``O(n^2 k)`` reflector products.
+        """
         X = np.array(B, dtype=np.float64, ndmin=1)
+        last = self._last_qt
+        if last is not None and last[0].shape == X.shape and np.array_equal(last[0], X):
+            return last[1].copy()
+        given = X.copy()
         Y = X.reshape(self.n, -1)
         for r0, V, W in self._blocks:
             Y[r0:] -= V @ (W.T @ (V.T @ Y[r0:]))
+        self._last_qt = (given, X.copy())
         return X
 
     def apply_q(self, B: np.ndarray) -> np.ndarray:

@@ -79,3 +79,22 @@ def test_the_band_reduction_is_found_in_the_lapack_scipy_uses():
     assert shifted_band.band_reduction_routine() in ("dsytrd_sy2sb", "dsytrd")
     form = shifted_band.ShiftedBand(np.eye(4) * 2.0)
     assert form.routine == shifted_band.band_reduction_routine() or form.n <= 2
+
+
+def test_apply_qt_serves_a_repeated_right_hand_side_bit_for_bit(routine):
+    """Every shift of a form whitens the same targets: the kept product equals a fresh form's, and a caller
+    that writes into what it got does not change what the next call gets."""
+    n = 120
+    K = kernels.make("kp1", ls=0.9).gram(_random_directions(n, seed=4))
+    B, C = np.random.default_rng(5).normal(size=(2, n, 3))
+    form, fresh = shifted_band.ShiftedBand(K, bandwidth=8), shifted_band.ShiftedBand(K, bandwidth=8)
+    first = form.apply_qt(B)
+    assert np.array_equal(first, fresh.apply_qt(B))
+    first[:] = 0.0
+    again = form.apply_qt(B.copy())
+    assert np.array_equal(again, fresh.apply_qt(B)) and again is not first
+    assert np.array_equal(form.apply_qt(C), shifted_band.ShiftedBand(K, bandwidth=8).apply_qt(C))
+    assert np.array_equal(form.apply_qt(C[:, 0]), fresh.apply_qt(C[:, 0]))
+    for shift in (1e-2, 0.5):  # the solves of two shifts, as the learners take them
+        assert np.array_equal(form.factor(shift).solve_lower(B), shifted_band.ShiftedBand(K, bandwidth=8)
+                              .factor(shift).solve_lower(B))
