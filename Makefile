@@ -11,7 +11,7 @@ CONFIG ?= config.yaml
 
 .PHONY: reproduce test cluster-test smoke conditions bench report stress timing clean
 
-$(STAMP): pyproject.toml setup.py gpcore/_kernel_values.c
+$(STAMP): pyproject.toml setup.py gpcore/_kernel_values.c gpcore/_half_turn.c
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -e .

@@ -12,6 +12,9 @@ thread, this prints per N and kernel:
   the kernel matrix, the factorisations and the solves), blocks against whole,
   and the largest change of the likelihood (nats) and of the plain RMSE
   (relative) between the two;
+- **split**: the seconds of :func:`gpcore.half_turn.half_turn_blocks` of one kernel matrix by
+  ``gpcore/_half_turn.c`` and by the numpy steps (median of ``--repeats``), and whether the blocks
+  are equal bit for bit;
 - with ``--learn``: the whole learning (the workflow's criteria and search
   settings) both ways: wall and factorisation seconds, and the largest change of
   any learned optimum (value and noise ratio, relative), of the MLE likelihood
@@ -30,6 +33,7 @@ import numpy as np
 from bench_learning import PAPER_SETTINGS, compare_records, paper_datasets
 from threadpoolctl import threadpool_limits
 
+from gpcore import half_turn, kernels
 from gpstudy.evaluator import SharedEvaluator
 from gpstudy.learning import learn
 
@@ -62,6 +66,26 @@ def points_section(kernel, data, repeats):
               f"largest change {nats:.1e} nats, {rel:.1e} relative RMSE", flush=True)
 
 
+def split_section(kernel, data, repeats):
+    if half_turn._compiled is None:
+        print("  split: gpcore._half_turn is not built", flush=True)
+        return
+    K = SharedEvaluator(kernel, data, mean="gls")._lower_kernel_matrix(kernels.make(kernel, **{
+        kernels.HYPER_NAMES[kernel]: VALUES[kernel]}))
+    seconds = {}
+    for name, fn in (("numpy", half_turn._numpy_blocks), ("compiled", half_turn._compiled_blocks)):
+        times = []
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            fn(K)
+            times.append(time.perf_counter() - t0)
+        seconds[name] = float(np.median(times))
+    same = all(np.array_equal(np.tril(a), np.tril(b)) for a, b in zip(half_turn._numpy_blocks(K),
+                                                                      half_turn._compiled_blocks(K)))
+    print(f"  {kernel} split into blocks: numpy {seconds['numpy']:.4f} s, compiled {seconds['compiled']:.4f} s "
+          f"({seconds['numpy'] / seconds['compiled']:.2f}x); equal bit for bit: {same}", flush=True)
+
+
 def learn_section(kernel, data):
     runs = {h: learn(SharedEvaluator(kernel, data, mean="gls", half_turn=h), **PAPER_SETTINGS) for h in (False, True)}
     (w, b), d = (runs[False].meta, runs[True].meta), compare_records(runs[False].records, runs[True].records)
@@ -86,6 +110,7 @@ def main(argv=None):
             print(f"N = {n}, {data.targets.shape[1]} datasets, one BLAS thread", flush=True)
             for kernel in args.kernels:
                 points_section(kernel, data, args.repeats)
+                split_section(kernel, data, args.repeats)
                 if args.learn:
                     learn_section(kernel, data)
 

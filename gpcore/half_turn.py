@@ -50,6 +50,11 @@ from .regression import covariance_matrix
 from .sh import degree_of_index
 from .sphere import GOLDEN_RATIO, rotation_about_z
 
+try:  # gpcore/_half_turn.c: optional (setup.py); the numpy path gives the same blocks
+    from . import _half_turn as _compiled
+except ImportError:  # pragma: no cover - exercised where the extension is not built
+    _compiled = None
+
 __all__ = ["half_turn", "axis_azimuth", "parity", "symmetry_gap", "half_turn_vectors", "from_half_turn_vectors",
            "half_turn_blocks", "HalfTurnFactorization", "HalfTurnSolver"]
 
@@ -145,6 +150,28 @@ def half_turn_blocks(K) -> tuple[np.ndarray, np.ndarray]:
     n = len(K)
     if n < 2:
         raise ValueError(f"half-turn blocks need n >= 2, got n={n}")
+    if _compiled is not None and K.dtype == np.float64 and K.flags.c_contiguous:
+        return _compiled_blocks(K)
+    return _numpy_blocks(K)
+
+
+def _compiled_blocks(K) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`half_turn_blocks` by ``gpcore/_half_turn.c``: the numpy steps of :func:`_numpy_blocks` element by
+    element in one cache-blocked pass (the same values bit for bit, ``tests/test_half_turn.py``); zeros above
+    the diagonals."""
+    n = len(K)
+    h = n // 2
+    plus, minus = np.zeros((n - h, n - h)), np.zeros((h, h))
+    _compiled.blocks(K, plus, minus)
+    if n % 2:
+        plus[h, :h] = (K[h, :h] + K[n - 1 : n - h - 1 : -1, h]) / _ROOT2
+        plus[h, h] = K[h, h]
+    return plus, minus
+
+
+def _numpy_blocks(K) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`half_turn_blocks` in numpy (any float array)."""
+    n = len(K)
     h = n // 2
     partners = slice(n - 1, n - h - 1, -1)  # p(i) = n - 1 - i for i < h (views, no copies)
     S = K[partners, :h]  # S_ij = K[p(i), j] = B_ji, all below the diagonal

@@ -141,3 +141,31 @@ def test_symmetry_gap_tells_a_fibonacci_set_from_others():
     other = rng.normal(size=(100, 3))
     assert symmetry_gap(other / np.linalg.norm(other, axis=1, keepdims=True)) > 1e-3
     assert symmetry_gap(fibonacci_sphere(1)) == np.inf
+
+
+@pytest.mark.parametrize("n", [2, 3, 129, 130, 257, 1001])  # one tile, and tiles of 64 with ragged edges
+def test_the_compiled_blocks_equal_the_numpy_steps_bit_for_bit(n):
+    """gpcore/_half_turn.c takes numpy's operations element by element: the same lower triangles, from the
+    whole matrix or its lower triangle; a matrix it does not take (not C-contiguous) goes to numpy."""
+    from gpcore import half_turn
+
+    if half_turn._compiled is None:
+        pytest.skip("gpcore._half_turn is not built")
+    X = fibonacci_sphere(n)
+    Q = covariance_matrix(kernels.make("ks", ls=0.4), 0.05, X)
+    for given in (Q, np.tril(Q)):
+        for got, want in zip(half_turn._compiled_blocks(given), half_turn._numpy_blocks(given)):
+            assert np.array_equal(np.tril(got), np.tril(want))
+            assert np.isfinite(got).all()
+    strided = np.asfortranarray(np.tril(Q))
+    for got, want in zip(half_turn_blocks(strided), half_turn._numpy_blocks(np.tril(Q))):
+        assert np.array_equal(np.tril(got), np.tril(want))
+
+
+def test_the_half_turn_extension_is_built_with_the_kernel_values():
+    """setup.py builds both extensions with one compiler: one without the other means a silent slow path."""
+    from gpcore import half_turn
+
+    if kernels._compiled is None:
+        pytest.skip("no compiled extension in this install")
+    assert half_turn._compiled is not None
