@@ -261,6 +261,12 @@ def learning_cache_dir(wildcards):
 #: stage (and the SH jobs used 1.2-1.4 of the 2 threads they were given, benchmark cpu_time over wall).
 SCENES_ONLY_PRIORITY = 100_000
 
+#: Priority of the SH setting search and its 2-second input: the search takes minutes, but it can start
+#: only when the kgd learning is done, at every N, near the end of the run. Above every `largest_n_first`
+#: (the reconstructions and the small learning jobs then waiting) it starts as soon as it can and
+#: overlaps them, instead of running alone after them (the 2026-12-24 11:20 paper run: 73 s with one core idle).
+LATE_LONG_PRIORITY = 10_000
+
 
 # ---- the conditions study (conditions.smk): one derived config per named data condition
 

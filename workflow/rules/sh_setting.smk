@@ -39,6 +39,7 @@ rule sh_setting_learned:
         "logs/sh_setting_learned/sh_setting_learned.log",
     benchmark:
         "results/benchmarks/sh_setting_learned/sh_setting_learned.tsv"
+    priority: LATE_LONG_PRIORITY
     threads: 1
     resources:
         mem_mb=peak_mem_mb("sh_setting_learned"),
@@ -66,6 +67,7 @@ rule sh_setting_search:
         "logs/sh_setting_search/sh_setting_search.log",
     benchmark:
         "results/benchmarks/sh_setting_search/sh_setting_search.tsv"
+    priority: LATE_LONG_PRIORITY
     threads: 1
     resources:
         mem_mb=peak_mem_mb("sh_setting_search"),
