@@ -202,12 +202,13 @@ def log_rmse(estimate, reference, floor, weights=None):
     return rmse_where_defined(log_values(est, floor), log_values(np.broadcast_to(ref, est.shape), floor), weights)
 
 
-def weighted_quantile(values, weights, q: float) -> float:
+def weighted_quantile(values, weights, q):
     """The ``q`` quantile of ``values`` under ``weights``: the smallest ``v`` with ``W(values <= v) >= q W``.
 
     ``W`` sums the weights (the lower inverse of the weighted distribution
     function, no interpolation): ``q = 1`` is the largest value of positive
-    weight, ``q = 0.5`` the weighted median.
+    weight, ``q = 0.5`` the weighted median. A sequence of ``q`` gives an
+    array of quantiles from one sort (the sort is the cost: a map's values).
     """
     v = np.asarray(values, dtype=np.float64).reshape(-1)
     w = np.asarray(weights, dtype=np.float64).reshape(-1)
@@ -215,16 +216,18 @@ def weighted_quantile(values, weights, q: float) -> float:
         raise ValueError(f"values and weights must have the same non-zero size, got {v.size} and {w.size}")
     if not (np.isfinite(v).all() and np.isfinite(w).all()) or np.any(w < 0) or not w.sum() > 0:
         raise ValueError("values and weights must be finite, weights >= 0 and not all zero")
-    if not 0.0 <= q <= 1.0:
-        raise ValueError(f"quantile q must lie in [0, 1], got {q!r}")
+    qs = np.asarray(q, dtype=np.float64)
+    if qs.ndim > 1 or not np.all((qs >= 0.0) & (qs <= 1.0)):
+        raise ValueError(f"quantile q must lie in [0, 1] (a number or a sequence of them), got {q!r}")
     order = np.argsort(v, kind="stable")
     cum = np.cumsum(w[order])
-    i = int(np.searchsorted(cum, q * cum[-1], side="left"))
-    return float(v[order][min(i, v.size - 1)])
+    i = np.minimum(np.searchsorted(cum, qs * cum[-1], side="left"), v.size - 1)
+    return float(v[order][i]) if qs.ndim == 0 else v[order][i]
 
 
-def solid_angle_quantile(image, q: float) -> float:
-    """The ``q`` quantile of an ``(H, W)`` equirect map, each pixel weighted by its solid angle."""
+def solid_angle_quantile(image, q):
+    """The ``q`` quantile (or quantiles, :func:`weighted_quantile`) of an ``(H, W)`` equirect map, each pixel
+    weighted by its solid angle."""
     from .equirect import pixel_solid_angles
 
     img = np.asarray(image, dtype=np.float64)
@@ -257,9 +260,9 @@ def scene_scales(image, clamp_quantile: float = DEFAULT_CLAMP_QUANTILE,
         raise ValueError(f"clamp_quantile must satisfy 0.5 < q <= 1, got {clamp_quantile!r}")
     if not log_floor > 0:
         raise ValueError(f"log_floor must be > 0, got {log_floor!r}")
-    median = solid_angle_quantile(image, 0.5)
-    floor = float(log_floor) * median if median > 0 else math.nan
-    return SceneScales(solid_angle_quantile(image, clamp_quantile), floor)
+    median, clamp = solid_angle_quantile(image, [0.5, clamp_quantile])  # one sort of the map for both
+    floor = float(log_floor) * float(median) if median > 0 else math.nan
+    return SceneScales(float(clamp), floor)
 
 
 # ------------------------------------------------------------------ SH coefficient errors (eqs 39, 40)

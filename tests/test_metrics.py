@@ -107,6 +107,18 @@ def test_weighted_quantile_by_hand():
     assert weighted_quantile(v, [0.1, 5.0, 0.1, 0.1], 0.9) == 1.0  # the heavy value holds 94 % of the weight
     with pytest.raises(ValueError, match="quantile q"):
         weighted_quantile(v, w, 1.5)
+    with pytest.raises(ValueError, match="quantile q"):
+        weighted_quantile(v, w, [0.5, -0.1])
+
+
+def test_quantiles_from_one_sort_equal_each_quantile_alone():
+    """scene_scales takes the median and the clamp quantile from one sort: the same values bit for bit."""
+    rng = np.random.default_rng(7)
+    v, w = np.round(rng.lognormal(size=5000), 2), rng.uniform(0.1, 1.0, 5000)  # rounded: ties
+    qs = [0.0, 0.5, 0.9, 0.999, 1.0]
+    got = weighted_quantile(v, w, qs)
+    assert got.shape == (5,) and got.tolist() == [weighted_quantile(v, w, q) for q in qs]
+    assert isinstance(weighted_quantile(v, w, 0.5), float)
 
 
 def test_solid_angle_quantile_weights_the_pixels_by_solid_angle():

@@ -267,6 +267,11 @@ SCENES_ONLY_PRIORITY = 100_000
 #: overlaps them, instead of running alone after them (the 2026-12-24 11:20 paper run: 73 s with one core idle).
 LATE_LONG_PRIORITY = 10_000
 
+#: Priority of the Figure 4 grids (half a minute each, needing only their kernel's largest-N learning):
+#: above the report's jobs of a few seconds (priority 0), so that those, not a grid, end the run (the
+#: 11:37 paper run ended on the kgd grid alone, 20 s with one core idle); below every `largest_n_first`.
+BEFORE_REPORT_PRIORITY = 1
+
 
 # ---- the conditions study (conditions.smk): one derived config per named data condition
 

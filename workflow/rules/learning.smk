@@ -178,6 +178,7 @@ rule figure4_grid:
         "logs/figure4_grid/{kernel}.log",
     benchmark:
         "results/benchmarks/figure4_grid/{kernel}.tsv"
+    priority: BEFORE_REPORT_PRIORITY
     threads: 1
     resources:
         mem_mb=FIGURE4_GRID_RESOURCES.mem_mb,
