@@ -6,8 +6,7 @@
  *     b = K[i, j] + K[p(j), p(i)],   c = K[p(i), j] + K[p(j), i],
  *     plus[i, j] = (b + c) * 0.5,    minus[i, j] = (b - c) * 0.5,
  *
- * into plus (C-contiguous, at least (h, h): the (n - h, n - h) block, whose middle row for odd n the
- * caller writes) and minus ((h, h)); nothing above the diagonal is written. These are numpy's
+ * into plus (C-contiguous, (n - h, n - h): for odd n the caller writes the middle row) and minus ((h, h)); nothing above the diagonal is written. These are numpy's
  * operations in half_turn_blocks one element at a time, in the same order and with the same rounding
  * (setup.py builds with -ffp-contract=off): the same values bit for bit. Every K element read lies on
  * or below the diagonal. numpy takes eight whole-matrix passes, two of them through transposes; here
@@ -41,10 +40,10 @@ static void half_turn_tiles(const double *K, Py_ssize_t n, double *plus, Py_ssiz
     }
 }
 
-/* a C-contiguous float64 2-D buffer of at least rows x cols (exactly, when exact), or an exception */
-static int get_matrix(PyObject *obj, Py_buffer *b, int writable, Py_ssize_t rows, Py_ssize_t cols, const char *name)
+/* a writable C-contiguous float64 (rows, cols) buffer, or an exception */
+static int get_output(PyObject *obj, Py_buffer *b, Py_ssize_t rows, Py_ssize_t cols, const char *name)
 {
-    if (PyObject_GetBuffer(obj, b, PyBUF_C_CONTIGUOUS | PyBUF_FORMAT | (writable ? PyBUF_WRITABLE : 0)) < 0)
+    if (PyObject_GetBuffer(obj, b, PyBUF_C_CONTIGUOUS | PyBUF_FORMAT | PyBUF_WRITABLE) < 0)
         return -1;
     if (strcmp(b->format, "d") || b->itemsize != 8 || b->ndim != 2 || b->shape[0] != rows || b->shape[1] != cols) {
         PyErr_Format(PyExc_ValueError, "%s must be a C-contiguous float64 (%zd, %zd) array", name, rows, cols);
@@ -68,11 +67,11 @@ static PyObject *blocks(PyObject *self, PyObject *args)
         PyBuffer_Release(&k);
         return NULL;
     }
-    if (get_matrix(plus_obj, &plus, 1, n - h, n - h, "plus") < 0) {
+    if (get_output(plus_obj, &plus, n - h, n - h, "plus") < 0) {
         PyBuffer_Release(&k);
         return NULL;
     }
-    if (get_matrix(minus_obj, &minus, 1, h, h, "minus") < 0) {
+    if (get_output(minus_obj, &minus, h, h, "minus") < 0) {
         PyBuffer_Release(&plus);
         PyBuffer_Release(&k);
         return NULL;

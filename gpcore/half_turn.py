@@ -150,27 +150,28 @@ def half_turn_blocks(K) -> tuple[np.ndarray, np.ndarray]:
     n = len(K)
     if n < 2:
         raise ValueError(f"half-turn blocks need n >= 2, got n={n}")
-    if _compiled is not None and K.dtype == np.float64 and K.flags.c_contiguous:
-        return _compiled_blocks(K)
-    return _numpy_blocks(K)
-
-
-def _compiled_blocks(K) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`half_turn_blocks` by ``gpcore/_half_turn.c``: the numpy steps of :func:`_numpy_blocks` element by
-    element in one cache-blocked pass (the same values bit for bit, ``tests/test_half_turn.py``); zeros above
-    the diagonals."""
-    n = len(K)
+    compiled = _compiled is not None and K.dtype == np.float64 and K.flags.c_contiguous
+    plus, minus = _compiled_blocks(K) if compiled else _numpy_blocks(K)
     h = n // 2
-    plus, minus = np.zeros((n - h, n - h)), np.zeros((h, h))
-    _compiled.blocks(K, plus, minus)
-    if n % 2:
+    if n % 2:  # the middle point's border of Q+
         plus[h, :h] = (K[h, :h] + K[n - 1 : n - h - 1 : -1, h]) / _ROOT2
         plus[h, h] = K[h, h]
     return plus, minus
 
 
+def _compiled_blocks(K) -> tuple[np.ndarray, np.ndarray]:
+    """The ``(h, h)`` parts of :func:`half_turn_blocks` by ``gpcore/_half_turn.c``: the numpy steps of
+    :func:`_numpy_blocks` element by element in one cache-blocked pass (the same values bit for bit,
+    ``tests/test_half_turn.py``); zeros above the diagonals and in the odd middle row."""
+    n = len(K)
+    h = n // 2
+    plus, minus = np.zeros((n - h, n - h)), np.zeros((h, h))
+    _compiled.blocks(K, plus, minus)
+    return plus, minus
+
+
 def _numpy_blocks(K) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`half_turn_blocks` in numpy (any float array)."""
+    """The ``(h, h)`` parts of :func:`half_turn_blocks` in numpy (any float array); zeros in the odd middle row."""
     n = len(K)
     h = n // 2
     partners = slice(n - 1, n - h - 1, -1)  # p(i) = n - 1 - i for i < h (views, no copies)
@@ -182,9 +183,6 @@ def _numpy_blocks(K) -> tuple[np.ndarray, np.ndarray]:
     plus[:h, :h] *= 0.5
     minus = np.subtract(base, coupled, out=base)
     minus *= 0.5
-    if n % 2:
-        plus[h, :h] = (K[h, :h] + K[partners, h]) / _ROOT2
-        plus[h, h] = K[h, h]
     return plus, minus
 
 

@@ -158,7 +158,7 @@ def test_the_compiled_blocks_equal_the_numpy_steps_bit_for_bit(n):
             assert np.array_equal(np.tril(got), np.tril(want))
             assert np.isfinite(got).all()
     strided = np.asfortranarray(np.tril(Q))
-    for got, want in zip(half_turn_blocks(strided), half_turn._numpy_blocks(np.tril(Q))):
+    for got, want in zip(half_turn_blocks(strided), half_turn_blocks(np.tril(Q))):
         assert np.array_equal(np.tril(got), np.tril(want))
 
 
