@@ -21,7 +21,11 @@ config's search (``--grid``, ``--levels``, ``--rmse-levels``, all three criteria
    1e-9 relative);
 3. **a ninth scene added** (a second ``arch`` with another seed) on the cache
    of the eight, with the default search: the incremental job's unique points
-   and seconds against a full learning of the nine (the issue's bar: at most 1/4).
+   and seconds against a full learning of the nine (the issue's bar: at most 1/4),
+   and the ninth learned alone (a learn of its datasets only, no cache): its
+   seconds against the full nine, and whether its records are those of the
+   incremental job (they are, bit for bit: the increment is the scene's own
+   learning, so the alone ratio is the floor of the incremental one).
 
 Single BLAS thread (``--threads``); seconds are the process's CPU seconds
 (evaluator set-up and learning), which a loaded machine inflates less than wall time. The paper-scale cost (items 2 and 3 of the
@@ -52,6 +56,7 @@ from gpstudy.learning_cache import LearningCache
 
 SCENES = ["arch", "sun_sky", "overcast", "studio", "window_room", "warehouse_lamps", "night_city", "forest_canopy"]
 SEED = 2022
+NINTH = "arch_b"  # the scene added in item 3
 
 
 def scene_map(kind, width, seed):
@@ -83,6 +88,11 @@ def run(kernel, data, args, cache=None, isolated=None):
     res = learn(ev, ("mle", "rmse", "rmse_clamped"), grid=args.grid, isolate=isolated, cache=cache,
                 levels={"mle": args.levels, "rmse": args.rmse_levels, "rmse_clamped": args.rmse_levels})
     return res, time.process_time() - t0
+
+
+def untimed(records):
+    """The records without their wall seconds."""
+    return [{k: v for k, v in r.items() if k != "seconds"} for r in records]
 
 
 def by_key(records):
@@ -139,7 +149,7 @@ def main():
     args = ap.parse_args()
     maps = {s: scene_map(s, args.width, SEED + i) for i, s in enumerate(SCENES)}
     changed = {**maps, SCENES[0]: scene_map(SCENES[0], args.width, SEED + 100)}
-    ninth = {**maps, "arch_b": scene_map("arch", args.width, SEED + 200)}
+    ninth = {**maps, NINTH: scene_map("arch", args.width, SEED + 200)}
     print(f"scenes {args.width}x{args.width // 2}, {args.rotations} rotations, eval {args.eval}x{args.eval // 2}, "
           f"grid {args.grid}, levels {args.levels}/{args.rmse_levels}, {args.threads} BLAS thread(s)")
     with threadpool_limits(args.threads):
@@ -170,10 +180,13 @@ def report(kernel, n, maps, changed, ninth, args):
         run(kernel, datasets(maps, n, args.rotations, args.eval), args, cache)
         inc, t_inc = run(kernel, datasets(ninth, n, args.rotations, args.eval), args, cache)
     full9, t9 = run(kernel, datasets(ninth, n, args.rotations, args.eval), args)
+    alone, t1 = run(kernel, datasets({NINTH: ninth[NINTH]}, n, args.rotations, args.eval), args)
+    same = untimed(r for r in inc.records if r["scene"] == NINTH) == untimed(alone.records)
     print(f"{tag}: ninth scene added -- incremental {inc.meta['unique_points']} points {t_inc:.1f} s "
           f"(reused {inc.meta['cache']['reused']}), full 9 scenes {full9.meta['unique_points']} points {t9:.1f} s: "
           f"ratio {inc.meta['unique_points'] / full9.meta['unique_points']:.2f} points, {t_inc / t9:.2f} time "
-          f"(bar 0.25)", flush=True)
+          f"(bar 0.25); the ninth learned alone {alone.meta['unique_points']} points {t1:.1f} s, "
+          f"{t1 / t9:.2f} of the full 9, its records those of the incremental job: {same}", flush=True)
 
 
 if __name__ == "__main__":

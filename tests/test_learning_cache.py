@@ -47,6 +47,11 @@ def _changed(data, scene, factor=1.5):
     return Datasets(data.X, T, data.rotations, data.labels, data.eval_dirs, ref, data.weights, clamp, data.log_floor)
 
 
+def _untimed(records):
+    """The records without their wall seconds (the only field two runs of the same search may differ in)."""
+    return [{k: v for k, v in r.items() if k != "seconds"} for r in records]
+
+
 def _counts(res):
     return {k: res.meta["cache"][k] for k in ("enabled", "reused", "searched")}
 
@@ -85,6 +90,20 @@ def test_a_changed_scene_is_searched_again_and_the_others_are_reused_bit_for_bit
     assert _of(rerun.records, "tilt") != _of(first.records, "tilt")
     assert [(r["criterion"], r["scene"], r["r"]) for r in rerun.records] == \
         [(r["criterion"], r["scene"], r["r"]) for r in first.records]
+
+
+@pytest.mark.parametrize("kernel", ["kp0", "ks"])
+def test_a_scene_added_on_a_cache_of_the_others_costs_what_it_costs_alone(data, tmp_path, kernel):
+    """The increment is the new scene's own learning: its records are bit for bit those of a learn of
+    that scene alone, from the same points and factorisations (what issue 12's 1/4 bar compares)."""
+    added = [d for d, (s, _) in enumerate(data.labels) if s == "tilt"]
+    cache = LearningCache(tmp_path)
+    _learn(data.subset([d for d in range(len(data.labels)) if d not in added]), cache, kernel)
+    inc, alone = _learn(data, cache, kernel), _learn(data.subset(added), None, kernel)
+    assert inc.meta["cache"]["searched"] == len(added)
+    assert _untimed(_of(inc.records, "tilt")) == _untimed(alone.records)
+    for k in ("unique_points", "factorizations", "rmse_passes", "band_forms", "shift_factors", "rounds"):
+        assert inc.meta[k] == alone.meta[k], k
 
 
 def test_the_evaluator_that_hands_its_search_to_a_subset_builds_no_distance_matrix(data, filled):
