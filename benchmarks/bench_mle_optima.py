@@ -15,6 +15,11 @@ both positions, and the seconds. A gap is a lower bound on what the search
 missed (the true maximum can lie between lattice points); 0 means no lattice
 point beats the learned optimum by more than rounding.
 
+Without ``--workdir`` the eight scenes are generated at 512 x 256 and sampled on
+``--rotations`` rotated Fibonacci sets (as ``bench_learning.py`` does), learned
+here by MLE only with ``--search-grid`` and ``--levels``, and their optima checked
+the same way (a toy run of the check itself).
+
 One BLAS thread; the lattice's rows of noise ratios share one band form
 (:class:`gpstudy.evaluator.SharedEvaluator`).
 
@@ -29,19 +34,29 @@ import time
 from pathlib import Path
 
 import numpy as np
+from bench_learning import datasets as generated_datasets
 from bench_learning import paper_datasets
 from threadpoolctl import threadpool_limits
 
 from gpstudy.evaluator import SharedEvaluator
+from gpstudy.learning import learn
 
 THRESHOLDS = (0.01, 0.1, 1.0)  # nats
 
 
-def learned_mle(workdir, kernel, n):
-    """``(records by (scene, r), meta)`` of the run's MLE records at (kernel, N)."""
-    path = Path(workdir) / f"results/learning/{kernel}/N{n}.json"
+def by_dataset(records):
+    return {(r["scene"], int(r["r"])): r for r in records if r["criterion"] == "mle"}
+
+
+def learned_mle(kernel, n, args):
+    """``(datasets, MLE records by (scene, r), learning meta)`` at (kernel, N): the run's, or learned here."""
+    if args.workdir is None:
+        data = generated_datasets(n, None, args.rotations)
+        res = learn(SharedEvaluator(kernel, data, mean="gls"), ("mle",), grid=args.search_grid, levels=args.levels)
+        return data, by_dataset(res.records), res.meta
+    path = Path(args.workdir) / f"results/learning/{kernel}/N{n}.json"
     doc = json.loads(path.read_text())
-    return {(r["scene"], int(r["r"])): r for r in doc["records"] if r["criterion"] == "mle"}, doc["meta"]
+    return paper_datasets(args.workdir, n), by_dataset(doc["records"]), doc["meta"]
 
 
 def lattice_likelihood(kernel, data, meta, m):
@@ -54,8 +69,7 @@ def lattice_likelihood(kernel, data, meta, m):
 
 
 def report(kernel, n, args):
-    records, meta = learned_mle(args.workdir, kernel, n)
-    data = paper_datasets(args.workdir, n)
+    data, records, meta = learned_mle(kernel, n, args)
     missing = [lab for lab in data.labels if tuple(lab) not in records]
     if missing:
         raise SystemExit(f"{kernel} N={n}: no MLE record for datasets {missing[:3]} in {args.workdir}")
@@ -81,7 +95,11 @@ def report(kernel, n, args):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--workdir", required=True, help="a paper run's directory (results/samples, results/learning)")
+    ap.add_argument("--workdir", default=None,
+                    help="a paper run's directory (results/samples, results/learning); else generate and learn here")
+    ap.add_argument("--rotations", type=int, default=5, help="rotations per scene when generating")
+    ap.add_argument("--search-grid", type=int, default=9, help="coarse grid of the search when learning here")
+    ap.add_argument("--levels", type=int, default=3, help="MLE step halvings of the search when learning here")
     ap.add_argument("--n", type=int, nargs="+", default=[500, 1000, 2000, 4000])
     ap.add_argument("--kernels", nargs="+", default=["ks", "kp0", "kp1", "kgd"])
     ap.add_argument("--grid", type=int, default=33, help="lattice points per axis")

@@ -8,6 +8,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
+
 ROOT = Path(__file__).resolve().parent.parent
 
 
@@ -49,7 +51,23 @@ def test_bench_learning_cache_runs_and_reuses_every_unchanged_dataset_bit_for_bi
     for ln in changed:
         assert "reused 7, searched 1," in ln and "others bit-for-bit: True" in ln, ln
     assert re.search(r"ninth scene added -- incremental \d+ points .* \(reused 8\), full 9 scenes \d+ points "
-                     r".*: ratio [\d.]+ points, [\d.]+ time", res.stdout), res.stdout
+                     r".*: ratio [\d.]+ points, [\d.]+ time .* its records those of the incremental job: True",
+                     res.stdout), res.stdout
+
+
+def test_bench_mle_optima_runs_and_its_counts_follow_its_gaps():
+    res = run_benchmark("bench_mle_optima.py", "--n", "80", "--rotations", "1", "--search-grid", "5",
+                        "--levels", "2", "--grid", "9", "--kernels", "ks", "kp0")
+    rows = re.findall(r"^(\w+) N=80: 8 optima, lattice 9x9 in \d+ s; below the lattice's best by \(nats\) "
+                      r"> 0\.01: (\d+), > 0\.1: (\d+), > 1: (\d+); worst ([-\d.e+]+)$", res.stdout, re.M)
+    assert [k for k, *_ in rows] == ["ks", "kp0"], res.stdout
+    totals = np.zeros(3, dtype=int)
+    for _, *counts, worst in rows:
+        counts = np.array(counts, dtype=int)
+        assert list(counts) == sorted(counts, reverse=True), res.stdout
+        assert [c > 0 for c in counts] == [float(worst) > t for t in (0.01, 0.1, 1.0)], res.stdout
+        totals += counts
+    assert f"all: > 0.01 nats: {totals[0]}, > 0.1 nats: {totals[1]}, > 1 nats: {totals[2]} of 16 optima" in res.stdout
 
 
 def test_bench_shifted_band_runs_and_its_band_form_matches_the_cholesky():
