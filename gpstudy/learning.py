@@ -215,7 +215,7 @@ class LatticeObjectives:
 
 def learn(evaluator: SharedEvaluator, criteria=CRITERIA, *, bounds=None, noise_ratio_bounds=(1e-3, 3.0),
           grid=5, levels=3, ftol=1e-6, flat_rtol=1e-8, white_noise_nats=3.0, max_rounds=200, jump=True,
-          isolate=None, polish=("mle",), polish_atol=0.01, rmse_rows=True, dense_start=(), cache=None,
+          isolate=None, polish=("mle",), polish_atol=0.01, rmse_rows=True, cache=None,
           progress=None) -> LearningResult:
     """Learn ``(v, sn')`` per dataset by each criterion, sharing every factorisation.
 
@@ -249,13 +249,7 @@ def learn(evaluator: SharedEvaluator, criteria=CRITERIA, *, bounds=None, noise_r
     the default shares). ``rmse_rows``: evaluate the RMSE-lattice neighbours of
     the RMSE points of a band-form row in the pass that asks for them, and keep them for later
     requests (:class:`LatticeObjectives`; the optima are the same, the RMSE
-    passes fewer; ``benchmarks/bench_rmse_rows.py``). ``dense_start``: criteria
-    whose searches start from their best point of the lattice one level above
-    their final step (33 x 33 for the MLE at grid 9 and 3 levels) instead of
-    the coarse grid's model, so that they end on the highest of maxima closer
-    together than a coarse step (:class:`gpstudy.search.SearchOptions`
-    ``dense_start``; ``benchmarks/bench_mle_optima.py`` measures what the
-    default start misses). ``cache``
+    passes fewer; ``benchmarks/bench_rmse_rows.py``). ``cache``
     (:class:`gpstudy.learning_cache.LearningCache`): reuse the records of every
     dataset whose key is in it, search only the others (all their criteria)
     and store their records; ``meta["cache"]`` counts both.
@@ -269,17 +263,10 @@ def learn(evaluator: SharedEvaluator, criteria=CRITERIA, *, bounds=None, noise_r
         "bounds": box, "grid": [int(x) for x in lattice.grid], "levels": lv, "ftol": ftol,
         "flat_rtol": flat_rtol, "white_noise_nats": white_noise_nats, "max_rounds": int(max_rounds),
         "jump": bool(jump), "isolate": isolate, "polish": list(polish), "polish_atol": polish_atol,
-        "rmse_rows": bool(rmse_rows), "dense_start": list(dense_start),
+        "rmse_rows": bool(rmse_rows),
     }
-    if set(dense_start) - set(criteria):
-        raise ValueError(f"dense_start must name criteria of {criteria}, got {dense_start!r}")
-    if any(lv[c] < 2 for c in dense_start):
-        raise ValueError(f"dense_start needs criteria of at least 2 levels (its lattice is one level above the "
-                         f"final step, and below the coarse grid), got levels {lv} for {list(dense_start)}")
-    min_step = {c: 2 ** (top - lv[c]) for c in criteria}
     options = dict(ftol=ftol, max_rounds=max_rounds, jump=jump, flat_rtol=flat_rtol, polish=polish,
-                   polish_atol=polish_atol, model_start=True, min_step=min_step,
-                   dense_start={c: 2 * min_step[c] for c in dense_start})
+                   polish_atol=polish_atol, model_start=True, min_step={c: 2 ** (top - lv[c]) for c in criteria})
     data, D = evaluator.data, evaluator.data.targets.shape[1]
     keys = cache.keys(evaluator, settings) if cache is not None else [None] * D
     reused, todo = _split_by_cache(cache, keys, data, criteria, isolate)

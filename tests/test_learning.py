@@ -604,25 +604,3 @@ def test_the_work_summary_counts_what_the_evaluator_did():
     text = ev.work_summary()
     assert "1 band forms, 3 noise ratios factored from them (0 fell back to Cholesky), 0 Choleskys" in text
     assert "half-turn blocks True (0 points whole for jitter), 1 RMSE passes" in text and "rmse " in text
-
-
-def test_a_dense_start_ends_every_mle_search_at_or_above_its_lattice_best():
-    """learn(dense_start=("mle",)): each MLE search starts at its best point of the lattice one level above
-    its final step, so its optimum is at least that point's likelihood; the other criteria are untouched."""
-    data, _ = _datasets(n=150)
-    kw = dict(bounds=(0.1, 3.0), noise_ratio_bounds=(1e-3, 2.0), grid=4, levels={"mle": 3, "rmse": 1,
-                                                                                   "rmse_clamped": 1})
-    base = learn(SharedEvaluator("kp0", data), **kw)
-    res = learn(SharedEvaluator("kp0", data), dense_start=("mle",), **kw)
-    assert res.meta["dense_start"] == ["mle"] and base.meta["dense_start"] == []
-    lattice = [k for k in res.points if all(float(i).is_integer() and int(i) % 2 == 0 for i in k)]
-    assert len(lattice) >= 13 * 13  # (grid - 1) 2^2 + 1 points per axis
-    best = np.max([res.points[k].ll for k in lattice], axis=0)
-    mle = [r for r in res.records if r["criterion"] == "mle"]
-    assert all(r["log_likelihood"] >= best[d] - 1e-9 for d, r in enumerate(mle))
-    assert all(r["log_likelihood"] >= b["log_likelihood"] - 0.02
-               for r, b in zip(mle, (b for b in base.records if b["criterion"] == "mle")))
-    with pytest.raises(ValueError, match="dense_start must name criteria"):
-        learn(SharedEvaluator("kp0", data), criteria=("mle",), dense_start=("rmse",), **{**kw, "levels": 3})
-    with pytest.raises(ValueError, match="at least 2 levels"):
-        learn(SharedEvaluator("kp0", data), dense_start=("rmse",), **kw)

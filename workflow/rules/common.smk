@@ -92,12 +92,6 @@ def _check_config(cfg):
     lo, hi = cfg["learning"]["noise_ratio_bounds"]
     if not lo < hi:
         errors.append(f"learning.noise_ratio_bounds: lower {lo} must be below upper {hi}")
-    search = cfg["learning"]["search"]
-    levels = {"mle": search["levels"], "rmse": search["rmse_levels"], "rmse_clamped": search["rmse_levels"]}
-    for c in search["dense_start"]:
-        if c not in cfg["learning"]["criteria"] or levels[c] < 2:
-            errors.append(f"learning.search.dense_start: {c!r} must be one of learning.criteria "
-                          f"{cfg['learning']['criteria']} with at least 2 levels (has {levels[c]})")
     stats = cfg["scene_statistics"]
     lo, hi = stats["slope_range"]
     if not (lo < hi <= stats["lmax"] and stats["high_from"] <= stats["lmax"]):

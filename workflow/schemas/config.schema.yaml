@@ -244,19 +244,6 @@ properties:
               records do not depend on the other scenes (a learning-cache rerun then equals a fresh run) at
               some cost in optima and points (gpstudy.learning_cache, benchmarks/bench_learning_cache.py);
               dataset - likewise per scene x rotation.
-          dense_start:
-            type: array
-            items: {type: string, enum: [mle, rmse, rmse_clamped]}
-            uniqueItems: true
-            default: []
-            description: >
-              Criteria whose searches start from their best point of the lattice one level above their final
-              step (mle at the default grid and levels: 33 x 33 likelihood points, about 1 min of learn job
-              time per kernel at paper scale) instead of the coarse grid's model, so that they end on the
-              highest of maxima closer together than a coarse step (eq 25 along the kp0/kp1 support). Off by
-              default: on the paper run the default start leaves 17 of 640 MLE optima more than 0.01 nats
-              below that lattice's best and changes no verdict (README, "How a claim is judged";
-              benchmarks/bench_mle_optima.py). Needs criteria of at least 2 levels.
       table3:
         type: object
         additionalProperties: false

@@ -33,7 +33,6 @@ with threadpool_limits(snakemake.threads):
                 levels={"mle": p.learning["search"]["levels"],
                         **dict.fromkeys(RMSE_CRITERIA, p.learning["search"]["rmse_levels"])},
                 isolate=None if p.learning["search"]["isolate"] == "none" else p.learning["search"]["isolate"],
-                dense_start=p.learning["search"]["dense_start"],
                 cache=cache, progress=lambda k, a, new: log.info("round %d: %d searches active, %d new points", k, a, new))
 log.info("learning cache %s: %d of %d datasets reused, %d searched",
          "on" if cache else "off", res.meta["cache"]["reused"], res.meta["datasets"], res.meta["cache"]["searched"])
