@@ -55,11 +55,11 @@ def test_bench_learning_cache_runs_and_reuses_every_unchanged_dataset_bit_for_bi
                      res.stdout), res.stdout
 
 
-def test_bench_mle_optima_runs_and_its_counts_follow_its_gaps():
-    res = run_benchmark("bench_mle_optima.py", "--n", "80", "--rotations", "1", "--search-grid", "5",
+def test_bench_learned_optima_runs_and_its_counts_follow_its_gaps():
+    res = run_benchmark("bench_learned_optima.py", "--n", "80", "--rotations", "1", "--search-grid", "5",
                         "--levels", "2", "--grid", "9", "--kernels", "ks", "kp0")
-    rows = re.findall(r"^(\w+) N=80: 8 optima, lattice 9x9 in \d+ s; below the lattice's best by \(nats\) "
-                      r"> 0\.01: (\d+), > 0\.1: (\d+), > 1: (\d+); worst ([-\d.e+]+)$", res.stdout, re.M)
+    rows = re.findall(r"^(\w+) N=80 mle: 8 optima, lattice 9x9 in \d+ s; worse than the lattice's best by "
+                      r"\(nats\) > 0\.01: (\d+), > 0\.1: (\d+), > 1: (\d+); worst ([-\d.e+]+)$", res.stdout, re.M)
     assert [k for k, *_ in rows] == ["ks", "kp0"], res.stdout
     totals = np.zeros(3, dtype=int)
     for _, *counts, worst in rows:
@@ -67,7 +67,7 @@ def test_bench_mle_optima_runs_and_its_counts_follow_its_gaps():
         assert list(counts) == sorted(counts, reverse=True), res.stdout
         assert [c > 0 for c in counts] == [float(worst) > t for t in (0.01, 0.1, 1.0)], res.stdout
         totals += counts
-    assert f"all: > 0.01 nats: {totals[0]}, > 0.1 nats: {totals[1]}, > 1 nats: {totals[2]} of 16 optima" in res.stdout
+    assert f"all mle: > 0.01: {totals[0]}, > 0.1: {totals[1]}, > 1: {totals[2]} of 16 optima" in res.stdout
 
 
 def test_bench_shifted_band_runs_and_its_band_form_matches_the_cholesky():
