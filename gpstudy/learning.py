@@ -215,7 +215,7 @@ class LatticeObjectives:
 
 def learn(evaluator: SharedEvaluator, criteria=CRITERIA, *, bounds=None, noise_ratio_bounds=(1e-3, 3.0),
           grid=5, levels=3, ftol=1e-6, flat_rtol=1e-8, white_noise_nats=3.0, max_rounds=200, jump=True,
-          isolate=None, polish=("mle",), polish_atol=0.01, rmse_rows=True, cache=None,
+          isolate=None, polish=("mle",), polish_atol=0.01, rmse_rows=True, exhaustive=(), cache=None,
           progress=None) -> LearningResult:
     """Learn ``(v, sn')`` per dataset by each criterion, sharing every factorisation.
 
@@ -249,7 +249,13 @@ def learn(evaluator: SharedEvaluator, criteria=CRITERIA, *, bounds=None, noise_r
     the default shares). ``rmse_rows``: evaluate the RMSE-lattice neighbours of
     the RMSE points of a band-form row in the pass that asks for them, and keep them for later
     requests (:class:`LatticeObjectives`; the optima are the same, the RMSE
-    passes fewer; ``benchmarks/bench_rmse_rows.py``). ``cache``
+    passes fewer; ``benchmarks/bench_rmse_rows.py``). ``exhaustive``: criteria
+    whose optimum is the best point of their whole final lattice (every point
+    evaluated, a row of noise ratios per call so that each row shares a band
+    form and one RMSE pass; :class:`gpstudy.search.SearchOptions`
+    ``dense_start`` at the final step) instead of a pattern search's: the
+    RMSE surfaces have local minima a search can stop in
+    (``benchmarks/bench_learned_optima.py``). ``cache``
     (:class:`gpstudy.learning_cache.LearningCache`): reuse the records of every
     dataset whose key is in it, search only the others (all their criteria)
     and store their records; ``meta["cache"]`` counts both.
@@ -263,10 +269,14 @@ def learn(evaluator: SharedEvaluator, criteria=CRITERIA, *, bounds=None, noise_r
         "bounds": box, "grid": [int(x) for x in lattice.grid], "levels": lv, "ftol": ftol,
         "flat_rtol": flat_rtol, "white_noise_nats": white_noise_nats, "max_rounds": int(max_rounds),
         "jump": bool(jump), "isolate": isolate, "polish": list(polish), "polish_atol": polish_atol,
-        "rmse_rows": bool(rmse_rows),
+        "rmse_rows": bool(rmse_rows), "exhaustive": list(exhaustive),
     }
+    if set(exhaustive) - set(criteria):
+        raise ValueError(f"exhaustive must name criteria of {criteria}, got {exhaustive!r}")
+    min_step = {c: 2 ** (top - lv[c]) for c in criteria}
     options = dict(ftol=ftol, max_rounds=max_rounds, jump=jump, flat_rtol=flat_rtol, polish=polish,
-                   polish_atol=polish_atol, model_start=True, min_step={c: 2 ** (top - lv[c]) for c in criteria})
+                   polish_atol=polish_atol, model_start=True, min_step=min_step,
+                   dense_start={c: min_step[c] for c in exhaustive if lv[c] > 0})
     data, D = evaluator.data, evaluator.data.targets.shape[1]
     keys = cache.keys(evaluator, settings) if cache is not None else [None] * D
     reused, todo = _split_by_cache(cache, keys, data, criteria, isolate)

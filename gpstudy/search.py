@@ -165,6 +165,15 @@ class SearchOptions:
         The second (quadratic) polish candidate is evaluated only where the
         first (axis-polynomial) one came out more than this above its model's
         prediction (objective units).
+    dense_start : dict, optional
+        ``{group: step}`` (a power of 2 in finest-lattice units, at least the
+        group's ``min_step`` and below the coarse step): after the coarse grid,
+        searches of that group evaluate every lattice point of that step
+        (one row of the first axis per call, so the caller can share a
+        factorisation along it), start at their best one and poll from half
+        that step, instead of the model start. At ``step == min_step`` the
+        search is exhaustive on its final lattice: it ends at that lattice's
+        best point without a poll. Costs ``((grid - 1) H / step + 1)^2`` points.
     circles : mapping, optional
         ``{column: label}``: a search reads only the values at points asked
         for by searches (of any group) whose column has its label -- the
@@ -186,11 +195,16 @@ class SearchOptions:
     polish: Collection = ()
     polish_atol: float = 0.0
     circles: Mapping | None = None
+    dense_start: Mapping | None = None
 
     def __post_init__(self):
-        steps = dict(self.min_step or {})
-        if any(int(v) != v or v < 1 or (int(v) & (int(v) - 1)) for v in steps.values()):
-            raise ValueError(f"min_step values must be powers of 2 >= 1, got {self.min_step!r}")
+        for name in ("min_step", "dense_start"):
+            steps = dict(getattr(self, name) or {})
+            if any(int(v) != v or v < 1 or (int(v) & (int(v) - 1)) for v in steps.values()):
+                raise ValueError(f"{name} values must be powers of 2 >= 1, got {getattr(self, name)!r}")
+        low = {g: s for g, s in (self.dense_start or {}).items() if s < (self.min_step or {}).get(g, 1)}
+        if low:
+            raise ValueError(f"dense_start steps must not be below their group's min_step, got {low!r}")
 
     def searches(self, groups, columns) -> list:
         """One :class:`Search` per ``(groups[s], columns[s])``, with its group's settings."""
@@ -510,7 +524,7 @@ def lattice_search(evaluate, lattice: Lattice, groups, columns, *, progress=None
     searches = opts.searches(groups, columns)
     memo = Memo(evaluate, isolated=opts.circles is not None)
     t_start = time.perf_counter()
-    _start_on_coarse_grid(memo, lattice, searches, opts.model_start)
+    _start_on_coarse_grid(memo, lattice, searches, opts.model_start, opts.dense_start or {})
     rounds = 0
     while rounds < opts.max_rounds and any(s.active for s in searches):
         rounds += 1
@@ -529,16 +543,42 @@ def lattice_search(evaluate, lattice: Lattice, groups, columns, *, progress=None
                          unique_points=memo.unique_points, seconds=time.perf_counter() - t_start)
 
 
-def _start_on_coarse_grid(memo, lattice, searches, model_start):
+def _start_on_coarse_grid(memo, lattice, searches, model_start, dense_start):
     """Evaluate the coarse grid for every search; start each at its best coarse point with half the
-    coarse step, or (``model_start``) from its coarse model's minimum one level finer."""
+    coarse step, or (``model_start``) from its coarse model's minimum one level finer; the searches
+    of a ``dense_start`` group from their best point of that step's lattice instead."""
     coarse = lattice.coarse_points()
     memo.evaluate({s: coarse for s in searches})
     for s in searches:
         s.polls += len(coarse)
-        s.centre = coarse[int(np.argmin([memo.value(s, p) for p in coarse]))]
+        s.centre = _best(memo, s, coarse)
+    dense = [s for s in searches if s.group in dense_start]
+    _start_on_dense_lattice(memo, lattice, dense, dense_start)
+    rest = [s for s in searches if s.group not in dense_start]
     if model_start and lattice.coarse_step >= 4:
-        start_from_models(memo, lattice, searches)
+        start_from_models(memo, lattice, rest)
     else:
-        for s in searches:
+        for s in rest:
             s.begin(lattice.coarse_step // 2)
+
+
+def _best(memo, search, points):
+    """The first of ``points`` where ``search``'s objective is smallest."""
+    return points[int(np.argmin([memo.value(search, p) for p in points]))]
+
+
+def _start_on_dense_lattice(memo, lattice, searches, steps):
+    """Start each of ``searches`` at its best point of the lattice of its group's step (``steps``), polling
+    from half that step; the lattice is evaluated row by row (one value of the first axis per call)."""
+    for step in sorted({steps[s.group] for s in searches}):
+        if step >= lattice.coarse_step:
+            raise ValueError(f"dense_start step {step} must be below the coarse step {lattice.coarse_step}")
+        group = [s for s in searches if steps[s.group] == step]
+        axes = [range(0, int(m) + 1, step) for m in lattice.size]
+        points = [tuple(p) for p in itertools.product(*axes)]
+        for first in axes[0]:
+            memo.evaluate({s: [p for p in points if p[0] == first] for s in group})
+        for s in group:
+            s.polls += len(points)
+            s.centre = _best(memo, s, points)
+            s.begin(step // 2)

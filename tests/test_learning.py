@@ -604,3 +604,24 @@ def test_the_work_summary_counts_what_the_evaluator_did():
     text = ev.work_summary()
     assert "1 band forms, 3 noise ratios factored from them (0 fell back to Cholesky), 0 Choleskys" in text
     assert "half-turn blocks True (0 points whole for jitter), 1 RMSE passes" in text and "rmse " in text
+
+
+def test_an_exhaustive_criterion_ends_at_the_best_point_of_its_final_lattice():
+    """learn(exhaustive=...): every point of the RMSE criteria's final lattice is evaluated and each optimum is
+    that lattice's best point for its dataset, never worse than the pattern search's."""
+    data, _ = _datasets(n=150, clamp_quantile=0.95)
+    kw = dict(bounds=(0.1, 3.0), noise_ratio_bounds=(1e-3, 2.0), grid=4, levels={"mle": 3, "rmse": 1,
+                                                                                   "rmse_clamped": 1})
+    base = learn(SharedEvaluator("kp0", data), **kw)
+    res = learn(SharedEvaluator("kp0", data), exhaustive=("rmse", "rmse_clamped"), **kw)
+    assert res.meta["exhaustive"] == ["rmse", "rmse_clamped"] and base.meta["exhaustive"] == []
+    final = [k for k in res.points if all(float(i).is_integer() and int(i) % 4 == 0 for i in k)]
+    assert len(final) == 7 * 7  # (grid - 1) 2 + 1 points per axis at one level
+    for c in ("rmse", "rmse_clamped"):
+        best = np.min([getattr(res.points[k], c) for k in final], axis=0)
+        got = [r for r in res.records if r["criterion"] == c]
+        searched = [r for r in base.records if r["criterion"] == c]
+        assert [r["objective"] for r in got] == list(best), c
+        assert all(r["objective"] <= b["objective"] for r, b in zip(got, searched)), c
+    with pytest.raises(ValueError, match="exhaustive must name criteria"):
+        learn(SharedEvaluator("kp0", data), criteria=("mle",), exhaustive=("rmse",), **{**kw, "levels": 3})

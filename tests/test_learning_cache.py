@@ -153,7 +153,7 @@ def test_a_malformed_entry_is_ignored_logged_and_recomputed(data, tmp_path, capl
 
 @pytest.mark.parametrize("change", [dict(grid=5), dict(levels=3), dict(noise_ratio_bounds=(1e-2, 2.0)),
                                     dict(ftol=1e-5), dict(criteria=("mle",)), dict(kernel="ks"),
-                                    dict(mean="sample"), dict(isolate="dataset")])
+                                    dict(mean="sample"), dict(isolate="dataset"), dict(exhaustive=("rmse",))])
 def test_changing_a_setting_invalidates_every_entry(data, filled, change):
     cache, _ = filled
     kw = dict(change)

@@ -203,6 +203,46 @@ def test_model_start_skips_a_level_and_finds_the_same_optimum():
         assert np.all(np.abs(lat.coords(rc.index) - m) <= 4 * lat.unit / 2 + 1e-12)
 
 
+def _bowl_with_a_narrow_well(lat, calls):
+    """A broad bowl at (0.5, 0.5) and a deeper well 0.19 away, narrower than the coarse step: the
+    coarse grid and every compass poll from the bowl miss the well; the lattice of step 1/16 holds it."""
+    def evaluate(requests):
+        calls.append(sorted(requests))
+        out = {}
+        for p, groups in requests.items():
+            x = lat.coords(p)
+            f = np.sum((x - 0.5) ** 2) - 0.2 * np.exp(-np.sum((x - (0.6875, 0.5)) ** 2) / 5e-4)
+            out.update({(p, g): np.array([f]) for g in groups})
+        return out
+
+    return evaluate
+
+
+def test_a_dense_start_finds_the_deeper_well_that_the_coarse_start_misses():
+    lat = Lattice((0.0, 0.0), (1.0, 1.0), (5, 5), 3)  # coarse step 8 (1/4), finest 1/32
+    coarse = lattice_search(_bowl_with_a_narrow_well(lat, []), lat, ["a"], [0], model_start=True).results[0]
+    calls = []
+    dense = lattice_search(_bowl_with_a_narrow_well(lat, calls), lat, ["a"], [0], model_start=True,
+                           dense_start={"a": 2})
+    res = dense.results[0]
+    assert coarse.value > -0.01 and np.allclose(lat.coords(coarse.index), 0.5, atol=0.07)
+    assert res.value < -0.15 and np.allclose(lat.coords(res.index), (0.6875, 0.5), atol=1 / 32)
+    assert res.converged and dense.unique_points >= 17 * 17
+    # after the coarse grid, the dense lattice comes one row (first index) per call
+    rows = [c for c in calls[1:] if c and all(p[0] % 2 == 0 and p[1] % 2 == 0 for p in c)][:17]
+    assert [len({p[0] for p in c}) for c in rows] == [1] * 17
+
+
+def test_a_dense_start_only_changes_its_own_group():
+    lat = Lattice((0.0, 0.0), (1.0, 1.0), (5, 5), 3)
+    minima = np.array([[0.53, 0.31], [0.2, 0.77]])
+    base = lattice_search(_bowls(minima, lat, []), lat, ["a", "b"], [0, 1], model_start=True, jump=False)
+    mixed = lattice_search(_bowls(minima, lat, []), lat, ["a", "b"], [0, 1], model_start=True, jump=False,
+                           dense_start={"b": 2})
+    assert mixed.results[0].index == base.results[0].index and mixed.results[0].polls == base.results[0].polls
+    assert mixed.results[1].index == base.results[1].index and mixed.results[1].polls > base.results[1].polls
+
+
 # ------------------------------------------------------------------ the memo and the search state
 def _table(values, calls):
     """``evaluate`` reading ``values[(point, group)]``; logs each call's requests."""
@@ -286,6 +326,13 @@ def test_search_moves_halves_completes_and_resumes():
 def test_search_options_check_their_values():
     with pytest.raises(ValueError, match="powers of 2"):
         SearchOptions(min_step={"a": 3})
+    with pytest.raises(ValueError, match="dense_start values must be powers of 2"):
+        SearchOptions(dense_start={"a": 3})
+    with pytest.raises(ValueError, match="not be below their group's min_step"):
+        SearchOptions(dense_start={"a": 1}, min_step={"a": 2})
+    with pytest.raises(ValueError, match="must be below the coarse step 2"):
+        lattice_search(_bowls([[0.5]], Lattice((0.0,), (1.0,), (3,), 1), []), Lattice((0.0,), (1.0,), (3,), 1),
+                       ["a"], [0], dense_start={"a": 2})
     with pytest.raises(ValueError, match="ftol must be >= 0"):
         SearchOptions(ftol={"a": 1e-6}).searches(["a", "b"], [0, 0])
     with pytest.raises(ValueError, match="equal length"):

@@ -114,6 +114,9 @@ def test_the_sh_study_jobs_start_before_the_learning_stage(tmp_path):
         ({"metrics": {"clamp_quantile": 1.2}}, "instance['metrics']['clamp_quantile']"),
         ({"metrics": {"log_floor": 0.0}}, "instance['metrics']['log_floor']"),
         ({"sh_study": {"rotation_check": {"scene": "nowhere"}}}, "sh_study.rotation_check.scene"),
+        ({"learning": {"search": {"exhaustive": ["likelihood"]}}}, "exhaustive"),
+        ({"learning": {"criteria": ["mle"], "search": {"exhaustive": ["rmse"]}}},
+         "learning.search.exhaustive: ['rmse'] must be among learning.criteria"),
     ],
 )
 def test_bad_config_fails_at_start_naming_the_key(tmp_path, patch, key):

@@ -92,6 +92,10 @@ def _check_config(cfg):
     lo, hi = cfg["learning"]["noise_ratio_bounds"]
     if not lo < hi:
         errors.append(f"learning.noise_ratio_bounds: lower {lo} must be below upper {hi}")
+    unknown = sorted(set(cfg["learning"]["search"]["exhaustive"]) - set(cfg["learning"]["criteria"]))
+    if unknown:
+        errors.append(f"learning.search.exhaustive: {unknown} must be among learning.criteria "
+                      f"{cfg['learning']['criteria']}")
     stats = cfg["scene_statistics"]
     lo, hi = stats["slope_range"]
     if not (lo < hi <= stats["lmax"] and stats["high_from"] <= stats["lmax"]):

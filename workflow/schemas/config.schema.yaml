@@ -244,6 +244,16 @@ properties:
               records do not depend on the other scenes (a learning-cache rerun then equals a fresh run) at
               some cost in optima and points (gpstudy.learning_cache, benchmarks/bench_learning_cache.py);
               dataset - likewise per scene x rotation.
+          exhaustive:
+            type: array
+            items: {type: string, enum: [mle, rmse, rmse_clamped]}
+            uniqueItems: true
+            default: []
+            description: >
+              Criteria whose optimum is the best point of their whole final lattice (every point evaluated;
+              17 x 17 for the RMSE criteria at the default grid and rmse_levels) instead of a pattern search's,
+              which can stop in a local minimum of the RMSE surface (benchmarks/bench_learned_optima.py;
+              README, "How a claim is judged"). Expensive for mle (65 x 65 at the default levels).
       table3:
         type: object
         additionalProperties: false

@@ -33,6 +33,7 @@ with threadpool_limits(snakemake.threads):
                 levels={"mle": p.learning["search"]["levels"],
                         **dict.fromkeys(RMSE_CRITERIA, p.learning["search"]["rmse_levels"])},
                 isolate=None if p.learning["search"]["isolate"] == "none" else p.learning["search"]["isolate"],
+                exhaustive=p.learning["search"]["exhaustive"],
                 cache=cache, progress=lambda k, a, new: log.info("round %d: %d searches active, %d new points", k, a, new))
 log.info("learning cache %s: %d of %d datasets reused, %d searched",
          "on" if cache else "off", res.meta["cache"]["reused"], res.meta["datasets"], res.meta["cache"]["searched"])
