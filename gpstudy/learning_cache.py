@@ -8,7 +8,7 @@ the others.
 
 Key. :func:`dataset_keys` hashes (SHA-256), per dataset, everything its
 records depend on: :data:`SEARCH_VERSION`, the kernel, the learning settings
-(criteria, bounds, grid, levels, tolerances, polish, isolation, mean, the
+(criteria, bounds, grid, levels, tolerances, polish, isolation, exhaustive criteria, mean, the
 evaluator's path settings: band rows, half-turn blocks; the kernel-value path,
 :data:`gpcore.kernels.KERNEL_VALUES`) and the caller's ``context`` (``eval_resolution``,
 ``metrics``), the base directions, the dataset's label ``(scene, r)``, its
