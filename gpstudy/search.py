@@ -107,10 +107,14 @@ class Lattice:
         idx = np.asarray(index, dtype=float)
         return np.asarray(self.lower, float) + idx * self.unit
 
+    def points(self, step) -> list:
+        """Every point of the lattice of ``step`` (finest-lattice units), as index tuples, first axis slowest."""
+        axes = [range(0, int(s) + 1, int(step)) for s in self.size]
+        return [tuple(p) for p in itertools.product(*axes)]
+
     def coarse_points(self) -> list:
         """Every point of the coarse grid, as index tuples."""
-        axes = [range(0, int(s) + 1, self.coarse_step) for s in self.size]
-        return [tuple(p) for p in itertools.product(*axes)]
+        return self.points(self.coarse_step)
 
     def inside(self, index) -> bool:
         idx = np.asarray(index)
@@ -574,10 +578,10 @@ def _start_on_dense_lattice(memo, lattice, searches, steps):
         if step >= lattice.coarse_step:
             raise ValueError(f"dense_start step {step} must be below the coarse step {lattice.coarse_step}")
         group = [s for s in searches if steps[s.group] == step]
-        axes = [range(0, int(m) + 1, step) for m in lattice.size]
-        points = [tuple(p) for p in itertools.product(*axes)]
-        for first in axes[0]:
-            memo.evaluate({s: [p for p in points if p[0] == first] for s in group})
+        points = lattice.points(step)
+        for _, row in itertools.groupby(points, key=lambda p: p[0]):
+            row = list(row)
+            memo.evaluate({s: row for s in group})
         for s in group:
             s.polls += len(points)
             s.centre = _best(memo, s, points)
