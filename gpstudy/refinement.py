@@ -23,7 +23,15 @@ on its own dataset's values only:
   three noise ratios around ``sn'*`` interpolated between its neighbours (one
   ``K(v)``, three guarded Choleskys; at a bound of the noise ratio, two: the
   bound and a point inside); the vertex of their parabola (or their best) is
-  the step's ``P`` and ``sn'*``. It stops once its bracket is at most
+  the step's ``P`` and ``sn'*``; where the best of the three is an end one
+  inside the box, the maximum along ``ln sn'`` lies beyond it (eq 25 can be
+  narrower there than a scan step: about 0.1 in ``ln sn'`` for kp1 at
+  N = 4000), and the step takes up to two more probes half a step further.
+  The search opens with one probe at the midpoint of either cell beside the
+  maximum (a lower bound of the profile there); a lower bound that becomes
+  the best point or an end of the bracket is re-probed with three noise
+  ratios, so that the search never stops on a bracket it has not measured.
+  It stops once its bracket is at most
   :data:`_NARROW` lattice steps wide and its parabola predicts less than
   ``refine_nats`` after a step that gained no more than twice its prediction,
   or after ``refine_steps`` steps.
@@ -61,6 +69,9 @@ _GOLDEN = 0.381966
 #: a search stops on a small predicted gain only once its bracket is this narrow (in lattice steps of ln v):
 #: across a wider bracket a parabola misses a skewed maximum by more than its prediction
 _NARROW = 1.0
+
+#: probes half a noise-ratio step beyond a step's best end probe, at most, before the step counts
+_EXTENSIONS = 2
 
 #: a step closer than this (in lattice steps of ln v) to an evaluated point is not taken
 _MIN_SEPARATION = 1e-3
@@ -101,6 +112,8 @@ class _Search:
     opening: list = field(default_factory=list)  # the first steps: the midpoints of the maximum's two cells
     lower_bounds: set = field(default_factory=set)  # ln v of the one-probe points: their profile is a lower bound
     steps: int = 0
+    pending: tuple | None = None  # a step's extension: ``(ln v, (ln sn',))`` beyond its best end probe
+    extensions: int = 0  # of the current step
     done: bool = False
     trusted: bool = True  # the last step gained no more than twice its prediction
     last_prediction: float = field(default=np.inf)
@@ -109,23 +122,28 @@ class _Search:
     def best(self):
         return max(self.points, key=lambda p: (p[1], -abs(p[0] - self.centre)))
 
-    def _neighbours(self, exclude=()):
+    def _neighbours(self, exclude=None):
         """``(left, best, right)``: the best point and its nearest points on either side (``None`` where there is
         none); with ``exclude``, ``(left, right)`` among the points whose ``ln v`` is not in it."""
         b = self.best
-        pts = [p for p in self.points if p[0] not in exclude]
+        pts = [p for p in self.points if exclude is None or p[0] not in exclude]
         left = max((p for p in pts if p[0] < b[0]), key=lambda p: p[0], default=None)
         right = min((p for p in pts if p[0] > b[0]), key=lambda p: p[0], default=None)
-        return (left, right) if exclude else (left, b, right)
+        return (left, b, right) if exclude is None else (left, right)
 
     def propose(self, tol, max_steps, y_box, h):
         """The next ``(ln v, three ln sn')``, or ``None`` (and ``done``)."""
+        if self.pending is not None:  # the step's best probe was an end one: one more beyond it
+            return self.pending
         if self.steps < len(self.opening):  # one noise ratio: a lower bound of the profile there
             return self._step(self.opening[self.steps], y_box, h, probes=1)
         left, b, right = self._neighbours()
         if self.steps >= max_steps or left is None or right is None:
             self.done = True  # a maximum on the search bound stays there (the profile falls away from it)
             return None
+        for p in (b, left, right):  # the best and the bracket's ends are profiles, no one-probe lower bounds
+            if p[0] in self.lower_bounds:
+                return self._step(p[0], y_box, h)
         # the parabola rests on the best point and its nearest neighbours whose profile is no mere lower bound
         fl, fr = self._neighbours(exclude=self.lower_bounds)
         vertex = None if fl is None or fr is None else _parabola_vertex((fl[0], b[0], fr[0]), (fl[1], b[1], fr[1]))
@@ -158,15 +176,29 @@ class _Search:
             return x, (float(b), float(b + (h / 2 if b == y_box[0] else -h / 2)))
         return x, (y - h / 2, y, y + h / 2)
 
-    def update(self, x, known, y_box):
-        """Record a step's values ``known`` ``{ln sn': eq 25}`` at ``ln v = x``. Its profile estimate is the
-        vertex of the parabola through the best of them and its neighbours (kept within half their spread
-        of them and in the box), or their best where there is none (one probe: a lower bound)."""
-        self.evaluated[x] = dict(known)
+    def update(self, x, known, y_box, h):
+        """Record a step's values ``known`` ``{ln sn': eq 25}`` at ``ln v = x`` (with those evaluated there
+        before). Its profile estimate is the vertex of the parabola through the best of them and its
+        neighbours (kept within half their spread of them and in the box), or their best where there is
+        none: a lower bound where one or two probes do not locate the maximum along ``ln sn'`` (an
+        opening's, which :meth:`propose` re-probes with three once it is the best point or a bracket's end).
+
+        Where the best of three or more probes is an end one inside the box, the maximum along ``ln sn'``
+        lies beyond it (eq 25 can be narrower in ``ln sn'`` than a scan step): the step is extended by a
+        probe half a step further (:attr:`pending`), at most :data:`_EXTENSIONS` times, before it counts."""
+        known = {**self.evaluated.get(x, {}), **known}
+        self.evaluated[x], self.pending = known, None
         ys = sorted(known)
         k = int(np.argmax([known[y] for y in ys]))
         profile, yc = known[ys[k]], ys[k]
-        if len(ys) < 3:
+        end = -1 if k == 0 and ys[0] > y_box[0] + 1e-12 else (1 if k == len(ys) - 1 and ys[-1] < y_box[1] - 1e-12 else 0)
+        if len(ys) >= 3 and end and self.extensions < _EXTENSIONS and np.isfinite(profile):
+            self.extensions += 1
+            self.pending = (x, (float(np.clip(yc + end * h / 2, *y_box)),))
+            return
+        self.extensions = 0
+        self.lower_bounds.discard(x)
+        if len(ys) < 3 and not (ys[k] <= y_box[0] + 1e-12 or ys[k] >= y_box[1] - 1e-12):
             self.lower_bounds.add(x)
         elif 0 < k < len(ys) - 1 and all(np.isfinite(known[y]) for y in ys[k - 1 : k + 2]):
             near = tuple(ys[k - 1 : k + 2])
@@ -284,7 +316,7 @@ def refine_mle(evaluator, sc, settings) -> tuple[list, int]:
             values = evaluator.evaluate([(float(np.exp(x)), float(np.exp(y))) for y in ys], [False] * len(ys))
             known = {y: float(pv.ll[s.column]) for y, pv in zip(ys, values)}
             evaluated += len(ys)
-            s.update(x, known, box)
+            s.update(x, known, box, h)
             if s.steps == len(s.opening) and s.best[1] < found.get(s.column, -np.inf) - PRUNE_NATS:
                 s.done = True  # a lower maximum whose cells hold nothing near the best: not searched further
         found[s.column] = max(found.get(s.column, -np.inf), s.best[1])

@@ -560,3 +560,19 @@ def test_the_work_summary_counts_what_the_evaluator_did():
     text = ev.work_summary()
     assert "1 band forms, 3 noise ratios factored from them (0 fell back to Cholesky), 0 Choleskys" in text
     assert "half-turn blocks True (0 points whole for jitter), 1 RMSE passes" in text and "rmse " in text
+
+
+def test_a_narrow_tilted_ridge_is_found_wherever_it_lies_between_the_scan_points():
+    """A maximum narrower than a scan step along both axes, on a ridge along which the noise ratio's maximiser
+    moves: an opening's probe at a cell midpoint then misses it (a lower bound, re-probed with three noise
+    ratios once it bounds the search) and a step's best probe can be an end one (extended beyond it). At
+    every position of the top on a 15 x 14 grid of the box, the refined optimum is within 0.01 of it."""
+    settings = LearningSettings(criteria=("mle",), bounds=(np.exp(-2.0), np.exp(2.0)), noise_ratio_bounds=(
+        np.exp(-3.0), np.exp(1.0)), points=9, noise_ratios=9, rmse_points=3)
+    worst = 0.0
+    for x0 in np.linspace(-1.4, 1.4, 15):
+        for y0 in np.linspace(-2.3, 0.3, 14):
+            ev = _Surface(lambda x, y: -20.0 * (x - x0) ** 2 - 32.0 * (y - y0 - 1.5 * (x - x0)) ** 2)
+            (_, _, f, _), = refine_mle(ev, scan(ev, settings), settings)[0]
+            worst = min(worst, f)
+    assert worst > -0.01
