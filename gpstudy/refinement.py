@@ -334,8 +334,9 @@ def _optimum(evaluator, d, F, lnv, lns, searches, tol) -> tuple:
     is searched (:func:`_noise_search`) at the ``v`` of its highest profile (a scan row's or a step's)."""
     i, j = np.unravel_index(int(np.argmax(np.where(np.isfinite(F), F, -np.inf))), F.shape)
     known = {}  # {ln v: {ln sn': eq 25}}
-    for s in searches:
-        known.update({x: dict(vals) for x, vals in s.evaluated.items()})
+    for s in searches:  # two searches can probe one ln v (a cell's midpoint): every value is kept
+        for x, vals in s.evaluated.items():
+            known.setdefault(x, {}).update(vals)
     x = max((p for s in searches for p in s.points), key=lambda p: p[1])[0]
     count = _noise_search(evaluator, d, x, known[x], (float(lns[0]), float(lns[-1])), tol)
     f, x, y = max([(float(F[i, j]), float(lnv[i]), float(lns[j]))]

@@ -576,3 +576,19 @@ def test_a_narrow_tilted_ridge_is_found_wherever_it_lies_between_the_scan_points
             (_, _, f, _), = refine_mle(ev, scan(ev, settings), settings)[0]
             worst = min(worst, f)
     assert worst > -0.01
+
+
+def test_the_optimum_keeps_every_value_that_two_searches_took_at_one_v():
+    """Two maxima's searches can probe the same ln v (the midpoint of a cell between them): the optimum is the
+    best of all their values there, not of the last search's only."""
+    from gpstudy.refinement import _optimum, _Search
+
+    def f(x, y):
+        return -((x - 0.25) ** 2) - (y + 1.0) ** 2
+
+    lnv, lns = np.linspace(-1.0, 1.0, 5), np.linspace(-3.0, 1.0, 5)
+    F = np.array([[f(x, y) for y in lns] for x in lnv])
+    first = _Search(0, [(0.25, f(0.25, -1.0), -1.0)], 0.5, 0.0, {0.25: {-1.0: f(0.25, -1.0)}})
+    second = _Search(0, [(0.25, f(0.25, -3.0), -3.0)], 0.5, 0.0, {0.25: {-3.0: f(0.25, -3.0)}})
+    (x, y, value, refined), _ = _optimum(_Surface(f), 0, F, lnv, lns, [first, second], 1e-3)
+    assert (x, y, value, refined) == (0.25, -1.0, 0.0, True)
