@@ -143,12 +143,16 @@ def _table3_claims(t3: pd.DataFrame, paper_t3: pd.DataFrame) -> list:
             continue
         o = ours.loc[k]
         if np.isfinite(r["value"]):
+            chosen = not np.isfinite(o["value_cases"])  # a rule's choice among the scan's candidate supports
+            bracket = {"low": o["value_low"], "high": o["value_high"]} if chosen and np.isfinite(
+                o.get("value_low", np.nan)) else {}
             spread_note = (f"mean of {int(o['value_cases'])} learned values{_censoring_text(o, 'value', ' (%s)')}; "
-                           f"{_INDEPENDENCE_NOTE}" if np.isfinite(o["value_cases"])
-                           else "a rule's choice among candidates: no standard error")
+                           f"{_INDEPENDENCE_NOTE}" if not chosen else
+                           "a rule's choice among candidates: no standard error; interval: from the candidate "
+                           f"below the choice ({o.get('value_low', np.nan):.3g}) to the choice")
             rows.append(claim_row(f"table3.{k}.{r['param']}", "Table 3", r["value"], o["value"],
                                   TABLE3_VALUE_TOLERANCE, "absolute", f"{o['rule']}; {spread_note}",
-                                  o["value_se"], o["value_cases"]))
+                                  o["value_se"], o["value_cases"], **bracket))
         tol = _floored(r["noise_ratio"], TABLE3_NOISE_RELATIVE, TABLE3_NOISE_FLOOR)
         rows.append(claim_row(f"table3.{k}.noise_ratio", "Table 3", r["noise_ratio"], o["noise_ratio"],
                               tol, "absolute", f"mean of {int(o['noise_ratio_cases'])} noise ratios"

@@ -326,9 +326,15 @@ def support_penalties(profile: dict, df: pd.DataFrame, kernel: str) -> pd.DataFr
 
 
 def _smallest_support(pen: pd.DataFrame, rmse_tol: float, ll_tol: float):
-    """Per N the smallest support meeting both median tolerances; overall the largest of those."""
+    """Per N the smallest support meeting both median tolerances; overall the largest of those.
+
+    Returns ``(support, per N, N unmet, medians, bracket)``: ``bracket`` is ``(low, support)``, where
+    ``low`` is the largest over N of the candidate just below each N's choice (that N's own choice where
+    it is the smallest candidate): the candidates are lattice points, so the support the rule would pick
+    from a continuum lies in that bracket.
+    """
     med = pen.groupby(["n", "support"])[["ll_penalty", "rmse_penalty"]].median().reset_index()
-    per_n, unmet = {}, []
+    per_n, below, unmet = {}, {}, []
     for n, g in med.groupby("n"):
         ok = g[(g["ll_penalty"] <= ll_tol) & (g["rmse_penalty"] <= rmse_tol)]
         if ok.empty:
@@ -336,15 +342,19 @@ def _smallest_support(pen: pd.DataFrame, rmse_tol: float, ll_tol: float):
             per_n[int(n)] = float(g["support"].max())
         else:
             per_n[int(n)] = float(ok["support"].min())
-    return max(per_n.values()), per_n, unmet, med
+        smaller = g.loc[g["support"] < per_n[int(n)], "support"]
+        below[int(n)] = float(smaller.max()) if len(smaller) else per_n[int(n)]
+    value = max(per_n.values())
+    return value, per_n, unmet, med, (max(below.values()), value)
 
 
 def _support_rule(k: str, penalties: dict, rmse_tol: float, ll_tol: float):
-    """kp0/kp1: ``(support, rule text, note, medians, noise ratios at the support)`` of the Table 3 rule."""
+    """kp0/kp1: ``(support, rule text, note, medians, noise ratios at the support, candidate bracket)`` of the
+    Table 3 rule (:func:`_smallest_support`)."""
     pen = penalties.get(k)
     if pen is None or pen.empty:
         raise ValueError(f"Table 3 rule for {k} needs its support profile penalties")
-    value, per_n, unmet, med = _smallest_support(pen, rmse_tol, ll_tol)
+    value, per_n, unmet, med, bracket = _smallest_support(pen, rmse_tol, ll_tol)
     med.insert(0, "kernel", k)
     at = pen[np.isclose(pen["support"], value)]
     ratios = np.r_[at.loc[at["ll_penalty"].notna(), "mle_noise_ratio"],
@@ -353,7 +363,7 @@ def _support_rule(k: str, penalties: dict, rmse_tol: float, ll_tol: float):
             f"penalty <= {ll_tol:g} nats/sample at every N (per N: "
             + ", ".join(f"{n}: {s:g}" for n, s in sorted(per_n.items())) + ")")
     note = f"tolerances not met at N = {unmet}: largest candidate used" if unmet else ""
-    return value, rule, note, med, ratios[np.isfinite(ratios)]
+    return value, rule, note, med, ratios[np.isfinite(ratios)], bracket
 
 
 def _averaged(col: str, s) -> dict:
@@ -387,7 +397,7 @@ def recommend(df: pd.DataFrame, t2: pd.DataFrame, eq36: tuple, penalties: dict, 
     df = df[df["criterion"].isin(PAPER_CRITERIA)]
     for k in [k for k in KERNEL_NAMES if k in set(df["kernel"])]:
         mine = df[df["kernel"] == k]
-        param, value_s, note = mine["param"].iloc[0], None, ""
+        param, value_s, note, bracket = mine["param"].iloc[0], None, "", (np.nan, np.nan)
         ratios = censored_summary(mine["noise_ratio"], mine["noise_ratio_status"])
         if k == "kgd":
             value_s = censored_summary(mine["value"], mine["value_status"])
@@ -400,7 +410,7 @@ def recommend(df: pd.DataFrame, t2: pd.DataFrame, eq36: tuple, penalties: dict, 
             value = np.nan
             rule = f"ls = f_g(N) = exp({a:.3f} ln N + {b:.3f}) (our eq 36 fit); mean learned noise ratio"
         else:
-            value, rule, note, med, profile_ratios = _support_rule(k, penalties, rmse_tol, ll_tol)
+            value, rule, note, med, profile_ratios, bracket = _support_rule(k, penalties, rmse_tol, ll_tol)
             meds.append(med)
             ratios = censored_summary(profile_ratios, ["interior"] * len(profile_ratios))
         if not ratios.used:
@@ -408,7 +418,8 @@ def recommend(df: pd.DataFrame, t2: pd.DataFrame, eq36: tuple, penalties: dict, 
         by_n = {int(n): float(np.exp(eq36[0] * np.log(n) + eq36[1])) if k == "ks" else value for n in ns}
         rec[k] = {"param": param, "noise_ratio": ratios.mean, "value_by_n": by_n}
         rows.append({"kernel": k, "param": param, "value": value, "noise_ratio": ratios.mean, "rule": rule,
-                     "note": note, **_averaged("value", value_s), **_averaged("noise_ratio", ratios)})
+                     "note": note, "value_low": bracket[0], "value_high": bracket[1],
+                     **_averaged("value", value_s), **_averaged("noise_ratio", ratios)})
     medians = pd.concat(meds, ignore_index=True) if meds else pd.DataFrame()
     return pd.DataFrame(rows), rec, medians
 

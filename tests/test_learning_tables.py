@@ -197,6 +197,7 @@ def test_table3_rule_picks_the_smallest_support_within_tolerance(tmp_path):
     table, rec, med = recommend(df, t2, (-0.5, 1.0), {"kp0": pen}, 0.05, 0.02, [n])
     t = table.set_index("kernel")
     assert t.loc["kp0", "value"] == 0.4  # 0.2 fails both tolerances, 0.4 meets both
+    assert (t.loc["kp0", "value_low"], t.loc["kp0", "value_high"]) == (0.2, 0.4)  # a continuum's choice lies there
     assert t.loc["kp0", "noise_ratio"] == pytest.approx(0.15)  # mean of the MLE 0.2 and RMSE 0.1 best ratios
     assert t.loc["kgd", "value"] == pytest.approx(1.5) and t.loc["kgd", "noise_ratio"] == pytest.approx(0.2)
     assert rec["ks"]["value_by_n"][n] == pytest.approx(np.exp(-0.5 * np.log(n) + 1.0))
@@ -204,6 +205,27 @@ def test_table3_rule_picks_the_smallest_support_within_tolerance(tmp_path):
     table, _, _ = recommend(df, t2, (-0.5, 1.0), {"kp0": pen}, 0.0, -1.0, [n])
     row = table.set_index("kernel").loc["kp0"]
     assert row["value"] == 0.8 and "not met" in row["note"]
+    # the smallest candidate chosen: nothing below it was tried, the bracket is the point
+    table, _, _ = recommend(df, t2, (-0.5, 1.0), {"kp0": pen}, 1.0, 1.0, [n])
+    row = table.set_index("kernel").loc["kp0"]
+    assert (row["value"], row["value_low"], row["value_high"]) == (0.2, 0.2, 0.2)
+
+
+def test_a_chosen_support_is_judged_on_its_candidate_bracket():
+    """Table 3's kp0 support is a rule's choice among lattice candidates: its claim's interval runs from the
+    candidate below the choice to the choice, so a bracket across the tolerance's edge is undecided."""
+    from gpreport.learning_claims import _table3_claims
+
+    paper = pd.DataFrame([{"kernel": "kp0", "param": "ls", "value": 0.4, "noise_ratio": 0.1}])
+    ours = {"kernel": "kp0", "value": 0.5485, "noise_ratio": 0.1, "rule": "smallest support", "value_se": np.nan,
+            "value_cases": np.nan, "noise_ratio_se": 0.01, "noise_ratio_cases": 40,
+            **{f"{c}_{k}": 0 for c in ("value", "noise_ratio")
+               for k in ("censored_lower", "censored_upper", "unidentified")}}
+    for low, expected in ((0.3939, "undecided"), (0.52, "differs")):
+        claims = {c["claim"]: c for c in _table3_claims(pd.DataFrame([{**ours, "value_low": low,
+                                                                        "value_high": 0.5485}]), paper)}
+        c = claims["table3.kp0.ls"]
+        assert (c["low"], c["high"], c["verdict"]) == (low, 0.5485, expected)
 
 
 def _t2_cell(kernel="kgd", n=4000, criterion="mle", value=1.45, paper=np.nan, se=0.01, near=None, **kw):
