@@ -3,8 +3,9 @@
 The scenes (the paper's eight kinds, generated here at ``--width`` x ``--width/2``)
 are sampled like the workflow's sample rule (``--rotations`` rotated Fibonacci
 sets per N) and learned by :func:`gpstudy.learning.learn` with the paper
-config's settings (all three criteria, a ``--points`` x ``--points`` scan,
-``--eval`` x ``--eval/2`` evaluation grid). Per kernel and N it prints:
+config's settings (all three criteria, the default scan of
+:class:`gpstudy.learning.LearningSettings`, which is ``config.yaml``'s, or a
+``--points`` toy scan, and an ``--eval`` x ``--eval/2`` evaluation grid). Per kernel and N it prints:
 
 1. **one scene changed** (the first scene drawn with another seed), rerun on
    a cache filled by a full run: datasets reused and learned, seconds, whether
@@ -15,7 +16,8 @@ config's settings (all three criteria, a ``--points`` x ``--points`` scan,
 2. **a ninth scene added** (a second ``arch`` with another seed) on the cache
    of the eight: the incremental job's seconds against the ninth scene learned
    alone (the bar: at most 1.1 times) and against a full learning of the nine,
-   and whether its records are those of the lone learning.
+   and whether its records are those of the lone learning (``--ninth-only``: this item alone,
+   without the full learning of the nine).
 
 Single BLAS thread (``--threads``); seconds are the process's CPU seconds
 (evaluator set-up and learning), which a loaded machine inflates less than wall time::
@@ -72,9 +74,14 @@ def datasets(maps, n, rotations, eval_width, clamp_quantile=0.999, log_floor=0.0
 def run(kernel, data, args, cache=None):
     """``(result, CPU seconds)`` of one learn job's work: the evaluator's set-up and the learning."""
     t0 = time.process_time()
-    settings = LearningSettings(points=args.points, noise_ratios=args.points, rmse_points=(args.points + 1) // 2)
-    res = learn(SharedEvaluator(kernel, data, mean="gls"), settings, cache=cache)
+    res = learn(SharedEvaluator(kernel, data, mean="gls"), settings(args), cache=cache)
     return res, time.process_time() - t0
+
+
+def settings(args) -> LearningSettings:
+    """The learning settings: the defaults (``config.yaml``'s scan), or a ``--points`` x ``--points`` toy scan."""
+    p = args.points
+    return LearningSettings() if p is None else LearningSettings(points=p, noise_ratios=p, rmse_points=(p + 1) // 2)
 
 
 def untimed(records):
@@ -118,16 +125,18 @@ def main():
     ap.add_argument("--width", type=int, default=512, help="scene map width (height = width / 2)")
     ap.add_argument("--rotations", type=int, default=5)
     ap.add_argument("--eval", type=int, default=128, help="evaluation grid width (learning.eval_resolution)")
-    ap.add_argument("--points", type=int, default=33, help="scan points per axis (odd: the RMSE lattice takes every other)")
+    ap.add_argument("--points", type=int, default=None,
+                    help="a toy scan of this many points per axis (odd); default: the config's 33 x 49")
+    ap.add_argument("--ninth-only", action="store_true", help="item 2 only, without the full learning of the nine")
     ap.add_argument("--threads", type=int, default=1)
     args = ap.parse_args()
-    if args.points < 5 or args.points % 2 == 0:
+    if args.points is not None and (args.points < 5 or args.points % 2 == 0):
         ap.error("--points must be odd and at least 5")
     maps = {s: scene_map(s, args.width, SEED + i) for i, s in enumerate(SCENES)}
     changed = {**maps, SCENES[0]: scene_map(SCENES[0], args.width, SEED + 100)}
     ninth = {**maps, NINTH: scene_map("arch", args.width, SEED + 200)}
     print(f"scenes {args.width}x{args.width // 2}, {args.rotations} rotations, eval {args.eval}x{args.eval // 2}, "
-          f"scan {args.points} x {args.points}, {args.threads} BLAS thread(s)")
+          f"scan {settings(args).points} x {settings(args).noise_ratios}, {args.threads} BLAS thread(s)")
     with threadpool_limits(args.threads):
         for kernel in args.kernels:
             for n in args.n:
@@ -136,20 +145,22 @@ def main():
 
 def report(kernel, n, maps, changed, ninth, args):
     tag = f"{kernel} N={n}"
-    inc, t_inc, same, (dll, drm, moved, k) = change_one_scene(kernel, maps, changed, n, args)
-    print(f"{tag}: one scene changed -- reused {inc.meta['cache']['reused']}, learned {inc.meta['cache']['searched']}, "
-          f"{t_inc:.1f} s; others bit-for-bit: {same}; changed scene vs fresh full run: max |d ll| {dll:.3g} nats, "
-          f"max |d RMSE|/RMSE {drm:.3g}, {moved}/{k} optima moved")
+    if not args.ninth_only:
+        inc, t_inc, same, (dll, drm, moved, k) = change_one_scene(kernel, maps, changed, n, args)
+        print(f"{tag}: one scene changed -- reused {inc.meta['cache']['reused']}, learned "
+              f"{inc.meta['cache']['searched']}, {t_inc:.1f} s; others bit-for-bit: {same}; changed scene vs fresh "
+              f"full run: max |d ll| {dll:.3g} nats, max |d RMSE|/RMSE {drm:.3g}, {moved}/{k} optima moved")
     with tempfile.TemporaryDirectory() as tmp:
         cache = LearningCache(tmp)
         run(kernel, datasets(maps, n, args.rotations, args.eval), args, cache)
         inc, t_inc = run(kernel, datasets(ninth, n, args.rotations, args.eval), args, cache)
-    _, t9 = run(kernel, datasets(ninth, n, args.rotations, args.eval), args)
     alone, t1 = run(kernel, datasets({NINTH: ninth[NINTH]}, n, args.rotations, args.eval), args)
     same = untimed(r for r in inc.records if r["scene"] == NINTH) == untimed(alone.records)
+    full = "" if args.ninth_only else "; full 9 scenes {0:.1f} s ({1:.2f})".format(
+        t9 := run(kernel, datasets(ninth, n, args.rotations, args.eval), args)[1], t_inc / t9)
     print(f"{tag}: ninth scene added -- incremental {t_inc:.1f} s (reused {inc.meta['cache']['reused']}), the ninth "
-          f"alone {t1:.1f} s: ratio {t_inc / t1:.2f} (bar 1.1); full 9 scenes {t9:.1f} s ({t_inc / t9:.2f}); "
-          f"its records those of the lone learning: {same}", flush=True)
+          f"alone {t1:.1f} s: ratio {t_inc / t1:.2f} (bar 1.1){full}; its records those of the lone learning: {same}",
+          flush=True)
 
 
 if __name__ == "__main__":
