@@ -24,15 +24,15 @@ learn:
     500: {mem_mb: 1000, runtime: 5}
     1000: {mem_mb: 1300, runtime: 5}
     2000: {mem_mb: 1900, runtime: 5}
-    4000: {mem_mb: 3400, runtime: 9}
+    4000: {mem_mb: 3200, runtime: 10}
 machine_reference: {mem_mb: 1200, runtime: 5}
 paper_setting: {mem_mb: 700, runtime: 5}
 provenance: {mem_mb: 700, runtime: 5}
 reconstruct:
   by_n:
-    500: {mem_mb: 900, runtime: 5}
+    500: {mem_mb: 1000, runtime: 5}
     1000: {mem_mb: 1000, runtime: 5}
-    2000: {mem_mb: 1000, runtime: 5}
+    2000: {mem_mb: 1100, runtime: 5}
     4000: {mem_mb: 1500, runtime: 5}
 reconstruct_paper_setting:
   by_n:
@@ -45,7 +45,7 @@ scene_statistics: {mem_mb: 700, runtime: 5}
 scene_statistics_report: {mem_mb: 700, runtime: 5}
 search_evaluations: {mem_mb: 700, runtime: 5}
 sh_errors: {mem_mb: 1600, runtime: 8}
-sh_reference: {mem_mb: 1100, runtime: 5}
+sh_reference: {mem_mb: 800, runtime: 5}
 sh_reference_error: {mem_mb: 700, runtime: 5}
 sh_setting: {mem_mb: 800, runtime: 5}
 sh_setting_learned: {mem_mb: 700, runtime: 5}
@@ -55,10 +55,10 @@ stress: {mem_mb: 3500, runtime: 37}
 stress_report: {mem_mb: 700, runtime: 5}
 support_profile:
   by_n:
-    500: {mem_mb: 1000, runtime: 5}
-    1000: {mem_mb: 1300, runtime: 5}
-    2000: {mem_mb: 1800, runtime: 5}
-    4000: {mem_mb: 3200, runtime: 5}
+    500: {mem_mb: 700, runtime: 5}
+    1000: {mem_mb: 700, runtime: 5}
+    2000: {mem_mb: 700, runtime: 5}
+    4000: {mem_mb: 700, runtime: 5}
 table2: {mem_mb: 700, runtime: 5}
 table3: {mem_mb: 800, runtime: 5}
 timing_learning: {mem_mb: 800, runtime: 5}
