@@ -122,14 +122,13 @@ class _Search:
     def best(self):
         return max(self.points, key=lambda p: (p[1], -abs(p[0] - self.centre)))
 
-    def _neighbours(self, exclude=None):
+    def _neighbours(self):
         """``(left, best, right)``: the best point and its nearest points on either side (``None`` where there is
-        none); with ``exclude``, ``(left, right)`` among the points whose ``ln v`` is not in it."""
+        none)."""
         b = self.best
-        pts = [p for p in self.points if exclude is None or p[0] not in exclude]
-        left = max((p for p in pts if p[0] < b[0]), key=lambda p: p[0], default=None)
-        right = min((p for p in pts if p[0] > b[0]), key=lambda p: p[0], default=None)
-        return (left, b, right) if exclude is None else (left, right)
+        left = max((p for p in self.points if p[0] < b[0]), key=lambda p: p[0], default=None)
+        right = min((p for p in self.points if p[0] > b[0]), key=lambda p: p[0], default=None)
+        return left, b, right
 
     def propose(self, tol, max_steps, y_box, h):
         """The next ``(ln v, three ln sn')``, or ``None`` (and ``done``)."""
@@ -144,9 +143,7 @@ class _Search:
         for p in (b, left, right):  # the best and the bracket's ends are profiles, no one-probe lower bounds
             if p[0] in self.lower_bounds:
                 return self._step(p[0], y_box, h)
-        # the parabola rests on the best point and its nearest neighbours whose profile is no mere lower bound
-        fl, fr = self._neighbours(exclude=self.lower_bounds)
-        vertex = None if fl is None or fr is None else _parabola_vertex((fl[0], b[0], fr[0]), (fl[1], b[1], fr[1]))
+        vertex = _parabola_vertex((left[0], b[0], right[0]), (left[1], b[1], right[1]))
         gain = vertex[1] - b[1] if vertex is not None else np.inf
         if gain < tol and self.trusted and right[0] - left[0] <= _NARROW * self.cell:
             self.done = True
@@ -191,14 +188,15 @@ class _Search:
         ys = sorted(known)
         k = int(np.argmax([known[y] for y in ys]))
         profile, yc = known[ys[k]], ys[k]
-        end = -1 if k == 0 and ys[0] > y_box[0] + 1e-12 else (1 if k == len(ys) - 1 and ys[-1] < y_box[1] - 1e-12 else 0)
+        on_bound = ys[k] <= y_box[0] + 1e-12 or ys[k] >= y_box[1] - 1e-12
+        end = 0 if on_bound or 0 < k < len(ys) - 1 else (-1 if k == 0 else 1)  # the side the maximum lies on
         if len(ys) >= 3 and end and self.extensions < _EXTENSIONS and np.isfinite(profile):
             self.extensions += 1
             self.pending = (x, (float(np.clip(yc + end * h / 2, *y_box)),))
             return
         self.extensions = 0
         self.lower_bounds.discard(x)
-        if len(ys) < 3 and not (ys[k] <= y_box[0] + 1e-12 or ys[k] >= y_box[1] - 1e-12):
+        if len(ys) < 3 and not on_bound:
             self.lower_bounds.add(x)
         elif 0 < k < len(ys) - 1 and all(np.isfinite(known[y]) for y in ys[k - 1 : k + 2]):
             near = tuple(ys[k - 1 : k + 2])
