@@ -240,7 +240,7 @@ def _searches(lnv, lns, F, d, cell) -> list:
                 break
         pts = [(float(lnv[k]), p, y) for k, (p, y, _) in sorted(rows.items()) if np.isfinite(p)]
         xs = [p[0] for p in pts]
-        opening = [0.5 * (float(lnv[i]) + x) for x in xs if abs(x - lnv[i]) == cell or abs(abs(x - lnv[i]) - cell) < 1e-9]
+        opening = [0.5 * (float(lnv[i]) + x) for x in xs if abs(abs(x - lnv[i]) - cell) < 1e-9]  # the two cells
         out.append(_Search(d, pts, cell, float(lnv[i]), {float(lnv[k]): r[2] for k, r in rows.items()}, opening))
     return out
 
