@@ -330,7 +330,7 @@ def _smallest_support(pen: pd.DataFrame, rmse_tol: float, ll_tol: float):
 
     Returns ``(support, per N, N unmet, medians, bracket)``: ``bracket`` is ``(low, support)``, where
     ``low`` is the largest over N of the candidate just below each N's choice (that N's own choice where
-    it is the smallest candidate): the candidates are lattice points, so the support the rule would pick
+    it is the smallest candidate or no candidate meets the tolerances): the candidates are lattice points, so the support the rule would pick
     from a continuum lies in that bracket.
     """
     med = pen.groupby(["n", "support"])[["ll_penalty", "rmse_penalty"]].median().reset_index()
@@ -342,8 +342,8 @@ def _smallest_support(pen: pd.DataFrame, rmse_tol: float, ll_tol: float):
             per_n[int(n)] = float(g["support"].max())
         else:
             per_n[int(n)] = float(ok["support"].min())
-        smaller = g.loc[g["support"] < per_n[int(n)], "support"]
-        below[int(n)] = float(smaller.max()) if len(smaller) else per_n[int(n)]
+        smaller = g.loc[g["support"] < per_n[int(n)], "support"]  # unmet: the choice lies above, no bracket
+        below[int(n)] = float(smaller.max()) if len(smaller) and not ok.empty else per_n[int(n)]
     value = max(per_n.values())
     return value, per_n, unmet, med, (max(below.values()), value)
 

@@ -204,7 +204,7 @@ def test_table3_rule_picks_the_smallest_support_within_tolerance(tmp_path):
     # a tolerance nobody meets: the largest candidate, with a note
     table, _, _ = recommend(df, t2, (-0.5, 1.0), {"kp0": pen}, 0.0, -1.0, [n])
     row = table.set_index("kernel").loc["kp0"]
-    assert row["value"] == 0.8 and "not met" in row["note"]
+    assert row["value"] == 0.8 and "not met" in row["note"] and row["value_low"] == 0.8  # no bracket below it
     # the smallest candidate chosen: nothing below it was tried, the bracket is the point
     table, _, _ = recommend(df, t2, (-0.5, 1.0), {"kp0": pen}, 1.0, 1.0, [n])
     row = table.set_index("kernel").loc["kp0"]
