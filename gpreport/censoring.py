@@ -114,12 +114,12 @@ def _finite(x) -> bool:
     return isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
 
 
-def check_status(rec: dict, where: str, needs_interval: bool) -> None:
+def check_status(rec: dict, where: str) -> None:
     """Check a learning record's ``status`` and ``near_optimal``; a ``ValueError`` naming ``where`` and the field.
 
     ``status`` must map the record's ``param`` and ``noise_ratio`` to one of
-    :data:`STATUSES`. When ``needs_interval`` (an RMSE criterion),
-    ``near_optimal`` must map both to ``[lo, hi]`` with ``lo <= value <= hi``
+    :data:`STATUSES`; ``near_optimal`` (every criterion's: the MLE's within
+    half a nat of eq 25, an RMSE criterion's within its tolerance) must map both to ``[lo, hi]`` with ``lo <= value <= hi``
     (the optimum lies in its near-optimal range) and ``near_optimal_points``
     be a positive count.
     """
@@ -130,8 +130,6 @@ def check_status(rec: dict, where: str, needs_interval: bool) -> None:
     bad = sorted({str(v) for v in status.values()} - set(STATUSES))
     if bad or not all(isinstance(v, str) for v in status.values()):
         raise ValueError(f"{where}: field 'status' has unknown status(es) {bad}; expected one of {STATUSES}")
-    if not needs_interval:
-        return
     near = rec.get("near_optimal")
     if not isinstance(near, dict) or set(near) != set(keys):
         raise ValueError(f"{where}: field 'near_optimal' must map {rec['param']!r} and 'noise_ratio' to [lo, hi]")

@@ -10,10 +10,12 @@ meaningful, and says in its note how it was taken:
   (scene x rotation; censored values at their bound, unidentified ones left
   out: :mod:`gpreport.censoring`), ``n_cases`` their number; the note gives
   the counts, the median and the range and standard deviation of the
-  per-scene means (the spread over scenes). A cell of an RMSE criterion is
-  judged on its near-optimal interval widened by the standard error
+  per-scene means (the spread over scenes). A cell is judged on its
+  near-optimal interval widened by the standard error
   (:func:`~gpreport.claims.uncertainty_interval`): the argmin of a flat RMSE
-  carries no information beyond the set of points near it;
+  carries no information beyond the set of points near it, nor the argmax of
+  eq 25 beyond the points within half a nat of it, which the data do not
+  tell apart;
 - Table 3: the standard error over the values averaged (kgd ``s_g``, every
   noise ratio) -- as if they were independent, which they are not quite (the
   same scenes at every N and criterion); a support chosen by the rule has none;
@@ -87,8 +89,9 @@ def _spread_note(r: pd.Series, col: str) -> str:
             f"{_censoring_text(r, col, '; %s')}; median {r[f'{col}_median']:.3g}"
             + (f" ({_MEDIAN_NOTE[bound]})" if bound else ""))
     if np.isfinite(r.get(f"{col}_near_lo", np.nan)):
+        within = "half a nat of eq 25" if r["criterion"] == "mle" else "the RMSE tolerance"
         text += (f"; near-optimal interval {r[f'{col}_near_lo']:.3g}-{r[f'{col}_near_hi']:.3g} (mean ends of the "
-                 "datasets' ranges within the RMSE tolerance), the verdict's interval around it")
+                 f"datasets' ranges within {within}), the verdict's interval around it")
     if r[f"{col}_scenes"] > 1:
         text += (f"; per-scene means {r[f'{col}_scene_min']:.3g}-{r[f'{col}_scene_max']:.3g}, "
                  f"std {r[f'{col}_scene_std']:.2g} over {int(r[f'{col}_scenes'])} scenes")
@@ -96,7 +99,7 @@ def _spread_note(r: pd.Series, col: str) -> str:
 
 
 def _interval(r: pd.Series, col: str) -> dict:
-    """``low``/``high`` of a Table 2 cell: around its near-optimal interval (RMSE criteria), else the default."""
+    """``low``/``high`` of a Table 2 cell: around its near-optimal interval where it has one, else the default."""
     mean, lo, hi = r[f"{col}_mean"], r.get(f"{col}_near_lo", np.nan), r.get(f"{col}_near_hi", np.nan)
     if not (np.isfinite(mean) and np.isfinite(lo) and np.isfinite(hi)):
         return {}

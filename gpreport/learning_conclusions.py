@@ -84,11 +84,11 @@ def mle_rmse_claims(t2: pd.DataFrame, relations: pd.DataFrame) -> list:
             tol = _floored(m["value_mean"], TABLE2_RELATIVE, TABLE2_FLOOR) if ok else TABLE2_FLOOR
             used = (int(m["value_used"]), int(r["value_used"]))
             se = math.hypot(m["value_se"], r["value_se"])
-            low, high = _difference_interval(diff, se, r, m["value_mean"]) if ok else (math.nan, math.nan)
+            low, high = _difference_interval(diff, se, r, m) if ok else (math.nan, math.nan)
             note = (f"RMSE - MLE of the Table 2 means of {rel['param']} at N = {int(n)}: {r['value_mean']:.3g} - "
                     f"{m['value_mean']:.3g} over {used[1]} and {used[0]} datasets; the paper: "
                     f"{'they agree' if agree else 'they differ substantially'}; spread sqrt(se_MLE^2 + se_RMSE^2), "
-                    f"the RMSE cell's near-optimal interval folded in; "
+                    f"the cells' near-optimal intervals folded in; "
                     f"tolerance max({TABLE2_RELATIVE:.0%} of the MLE mean, {TABLE2_FLOOR:g})")
             if not agree:  # |RMSE - MLE| > tolerance: the interval of the absolute difference
                 low, high = (min(abs(low), abs(high)) if low * high > 0 else 0.0), max(abs(low), abs(high))
@@ -98,10 +98,13 @@ def mle_rmse_claims(t2: pd.DataFrame, relations: pd.DataFrame) -> list:
     return rows
 
 
-def _difference_interval(diff, se, rmse_cell, mle_mean) -> tuple:
-    """``(low, high)`` of RMSE - MLE: around the RMSE cell's near-optimal interval minus the MLE mean."""
-    lo, hi = rmse_cell.get("value_near_lo", np.nan), rmse_cell.get("value_near_hi", np.nan)
-    near = (lo - mle_mean, hi - mle_mean) if np.isfinite(lo) and np.isfinite(hi) else None
+def _difference_interval(diff, se, rmse_cell, mle_cell) -> tuple:
+    """``(low, high)`` of RMSE - MLE: around the difference of the cells' near-optimal intervals,
+    ``[rmse lo - mle hi, rmse hi - mle lo]`` (a cell without one: its mean)."""
+    (rlo, rhi), (mlo, mhi) = ([c.get(f"value_near_{e}", np.nan) for e in ("lo", "hi")] for c in (rmse_cell, mle_cell))
+    if not (np.isfinite(mlo) and np.isfinite(mhi)):
+        mlo = mhi = mle_cell["value_mean"]
+    near = (rlo - mhi, rhi - mlo) if np.isfinite(rlo) and np.isfinite(rhi) else None
     return uncertainty_interval(diff, se, near)
 
 

@@ -3,9 +3,11 @@
 A record is one dataset (scene x rotation) and criterion. Besides its
 optimum (``value`` of the kernel's ``param``, ``noise_ratio``) and objective,
 it says per parameter how far the data determine it (``status``, one of
-:data:`gpreport.censoring.STATUSES`) and, for an RMSE criterion, the range of
-the evaluated points whose RMSE is within a relative tolerance of the optimum
-(``near_optimal``, ``[lo, hi]`` per parameter; ``None`` for the MLE).
+:data:`gpreport.censoring.STATUSES`) and the range of its near-optimal set
+(``near_optimal``, ``[lo, hi]`` per parameter): for the MLE the points whose
+eq 25 lies within half a nat of the optimum's
+(:func:`gpstudy.refinement.near_optimal_set`), for an RMSE criterion the
+lattice points whose RMSE is within a relative tolerance of the optimum.
 :func:`read_learning_results` flattens them into one frame, a parameter's
 status and range as the columns ``<col>_status``, ``<col>_near_lo``,
 ``<col>_near_hi`` with ``<col>`` = ``value`` or ``noise_ratio``.
@@ -69,7 +71,7 @@ def _check(rec, where: str) -> None:
         raise ValueError(f"{where}: unknown criterion {crit!r}")
     if crit in RMSE_CRITERIA and not _is_number(rec.get(crit)):
         raise ValueError(f"{where}: a {crit!r} record needs a finite {crit!r}, got {rec.get(crit)!r}")
-    check_status(rec, where, needs_interval=crit in RMSE_CRITERIA)
+    check_status(rec, where)
 
 
 def _row(rec: dict, source: str) -> dict:

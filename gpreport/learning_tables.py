@@ -10,10 +10,10 @@ left out and counted; a value on a search bound toward which the objective
 still improves (``lower``/``upper``: "at most"/"at least" the bound) enters at
 the bound, as a censored value, with the counts censored at each bound beside
 the mean; the median is given too (censoring of fewer than half the values does
-not move it; when it does, the median is marked as a bound). A Table 2 cell of
-an RMSE criterion also carries its near-optimal interval: the means over the
-same datasets of the ends of each dataset's near-optimal range
-(``<col>_near_lo``, ``<col>_near_hi``).
+not move it; when it does, the median is marked as a bound). A Table 2 cell
+also carries its near-optimal interval: the means over the same datasets of
+the ends of each dataset's near-optimal range (``<col>_near_lo``,
+``<col>_near_hi``; :mod:`gpreport.learning_records`).
 
 Eq 36 (:func:`fit_power_law`): least squares of ``ln ls = a ln N + b`` to the
 Table 2 means of ``ks`` -- the paper says "using the ls values of Table 2",
@@ -87,9 +87,10 @@ PARAMETERS = ("value", "noise_ratio")
 _BOUND_SIGN = {"at most": "≤", "at least": "≥", "undetermined": "?"}
 
 TABLE2_NOTE = (
-    "Each cell: mean ± standard deviation [standard error of the mean], the median, and for an RMSE criterion "
-    "the near-optimal interval (the means, over the same datasets, of the ends of each dataset's range of "
-    "lattice points whose RMSE is within the learner's relative tolerance of its optimum); the paper's value "
+    "Each cell: mean ± standard deviation [standard error of the mean], the median, and the near-optimal "
+    "interval (the means, over the same datasets, of the ends of each dataset's range of points the data do "
+    "not tell apart from its optimum: for the MLE, eq 25 within half a nat of the optimum's; for an RMSE "
+    "criterion, lattice points whose RMSE is within the learner's relative tolerance of its optimum); the paper's value "
     "in parentheses. The rule (`gpreport.censoring`): a value on a search bound toward which the objective "
     "still improves is censored (\"at most\" or \"at least\" the bound) and enters every statistic at the "
     "bound; a value the data do not identify (the noise ratio in the white-noise limit, an objective flat "
@@ -116,7 +117,7 @@ def _spread(g: pd.DataFrame, col: str) -> dict:
     per-scene means of the used datasets, ``scenes`` their number (the spread
     over scenes, which the rotations' standard error does not show);
     ``near_lo``, ``near_hi``: the means over the used datasets of their
-    near-optimal range (NaN for the MLE, which has none).
+    near-optimal range.
     """
     used = g[g[f"{col}_status"] != UNIDENTIFIED]
     by_scene = used.groupby("scene")[col].mean().to_numpy(dtype=float)

@@ -224,12 +224,14 @@ class SharedEvaluator:
     def kernel(self, v: float) -> _kernels.Kernel:
         return _kernels.make(self.kernel_name, **{self.param: v})
 
-    def evaluate(self, points, with_rmse) -> list:
+    def evaluate(self, points, with_rmse, column=None) -> list:
         """:class:`PointValues` for each ``(v, noise_ratio)`` of ``points``.
 
         ``with_rmse[i]`` asks for the RMSEs at point ``i`` (needs RMSE data);
         the others get ``None`` there. Points sharing ``v`` share ``K(v)`` and
-        one cross-kernel pass.
+        one cross-kernel pass. ``column``: eq 25 of that dataset only (``ll``
+        of shape ``(1,)``, no RMSE), the solves of one target instead of every
+        dataset's (a refinement step reads one dataset's value).
         """
         points = [(float(v), float(s)) for v, s in points]
         with_rmse = [bool(w) for w in with_rmse]
@@ -237,18 +239,20 @@ class SharedEvaluator:
             raise ValueError("with_rmse needs one flag per point")
         if any(with_rmse) and not self.data.has_rmse:
             raise ValueError("RMSE asked but the datasets carry no eval_dirs/reference")
+        if column is not None and (any(with_rmse) or not 0 <= column < self.data.targets.shape[1]):
+            raise ValueError(f"column {column!r} must index a dataset, and asks for eq 25 only (no RMSE)")
         by_v: dict = {}
         for i, (v, _) in enumerate(points):
             by_v.setdefault(v, []).append(i)
         out = [None] * len(points)
         self._timer.points.clear()
         for v, idx in by_v.items():
-            self._evaluate_v(v, {i: points[i][1] for i in idx}, {i for i in idx if with_rmse[i]}, out)
+            self._evaluate_v(v, {i: points[i][1] for i in idx}, {i for i in idx if with_rmse[i]}, out, column)
         for i, values in enumerate(out):
             values.seconds = self._timer.points.get(i, 0.0)
         return out
 
-    def _evaluate_v(self, v, noise_ratios, with_rmse, out):
+    def _evaluate_v(self, v, noise_ratios, with_rmse, out, column=None):
         """``out[i]`` for every point ``i`` of ``noise_ratios`` (``{i: sn'}``), all at ``v``; RMSEs for ``i`` in ``with_rmse``."""
         kern, idx = self.kernel(v), list(noise_ratios)
         with self._timer("kernel", idx):
@@ -262,7 +266,7 @@ class SharedEvaluator:
             self.band_forms += 1
         alphas = {}
         for i, sn in noise_ratios.items():
-            out[i], alpha = self._point((K, blocks), form, kern, v, sn, i in with_rmse, i)
+            out[i], alpha = self._point((K, blocks), form, kern, v, sn, i in with_rmse, i, column)
             if alpha is not None:
                 alphas[i] = alpha
         if alphas:
@@ -282,14 +286,15 @@ class SharedEvaluator:
         return _kernels.kernel_matrix(kern, distances=self.distances, lower_only=True, out=self._kernel_buffer,
                                       block_elements=_KERNEL_BLOCK)
 
-    def _point(self, matrices, form, kern, v, sn, with_rmse, i):
+    def _point(self, matrices, form, kern, v, sn, with_rmse, i, column=None):
         """``(PointValues, alpha)`` at ``(v, sn)``; ``alpha = (Q'^-1 (t - f_c), f_c)`` when ``with_rmse``.
 
         ``matrices`` is ``(K, blocks)``, ``blocks`` ``(K,)`` or its two half-turn blocks.
 
         A failed factorisation gives ``ll = -inf`` (and ``rmse = inf``) and no ``alpha``.
         """
-        D = self.data.targets.shape[1]
+        targets = self.data.targets if column is None else self.data.targets[:, [column]]
+        D = targets.shape[1]
         try:
             with self._timer("factor", [i]):
                 fact = self._factor(*matrices, form, kern, sn)
@@ -300,7 +305,7 @@ class SharedEvaluator:
                     setattr(failed, f, np.full(D, np.inf))
             return failed, None
         with self._timer("solves", [i]):
-            w = whitened_residuals(fact, self.data.targets, self.mean)  # one half solve for eq 25 and alpha
+            w = whitened_residuals(fact, targets, self.mean)  # one half solve for eq 25 and alpha
             ll = np.atleast_1d(profiled_log_likelihood_from_whitened(w, fact.logdet())[0])
             alpha = (fact.solve_upper(w.z) * w.scale, w.mean_value) if with_rmse else None
         return PointValues(v, sn, ll, relative_jitter=fact.info.relative_jitter), alpha

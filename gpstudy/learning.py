@@ -19,6 +19,9 @@ datasets are learned beside it.
    guarded Cholesky per point), then in the noise ratio. The optimum is the
    best point evaluated, so it is never below the scan's best point
    (``benchmarks/bench_learned_optima.py`` checks it against a denser lattice).
+   Its near-optimal set (:func:`gpstudy.refinement.near_optimal_set`) holds
+   the points whose eq 25 lies within half a nat of the optimum's, which the
+   data do not tell apart from it, summarised as an interval per hyperparameter.
 3. RMSE (``rmse``: the paper's plain pixel RMSE of the eq 13 reconstruction on
    the ``learning.eval_resolution`` grid; ``rmse_clamped``: both images
    clamped at the scene's ``metrics.clamp_quantile``,
@@ -331,11 +334,15 @@ def _records(evaluator, sc: Scan, mle: list, settings: LearningSettings) -> dict
         head = {"kernel": name, "n": data.n, "scene": scene, "r": int(r), "param": param}
         for crit in settings.criteria:
             if crit == "mle":
-                x, y, f, refined = mle[d]
+                x, y, f, refined, near = mle[d]
                 v, sn = float(np.exp(x)), float(np.exp(y))
                 v, sn = (float(np.clip(a, *box[k])) for a, k in ((v, param), (sn, "noise_ratio")))
+                interval = {k: [min(float(np.clip(np.exp(near[a][0]), *box[k])), u),
+                                max(float(np.clip(np.exp(near[a][1]), *box[k])), u)]
+                            for k, a, u in ((param, "x", v), ("noise_ratio", "y", sn))}
                 rec = {"value": v, "noise_ratio": sn, "objective": f, "log_likelihood": f,
-                       **dict.fromkeys(RMSE_FIELDS), "near_optimal": None, "near_optimal_points": None,
+                       **dict.fromkeys(RMSE_FIELDS), "near_optimal": interval,
+                       "near_optimal_points": near["points"], "near_optimal_model": near["model"],
                        "refined": bool(refined)}
             else:
                 rec = rmse_optimum(sc, d, crit, settings.near_optimal_rtol, box, param)
@@ -441,7 +448,7 @@ def _is_finite_number(x):
 
 def _check_record(rec, where) -> None:
     """One record's fields (see :func:`check_records`)."""
-    missing = [f for f in RECORD_FIELDS if f not in rec or (rec[f] is None and not f.startswith("near_optimal"))]
+    missing = [f for f in RECORD_FIELDS if f not in rec or rec[f] is None]
     if missing:
         raise ValueError(f"{where} lacks field(s) {missing}")
     if rec["criterion"] not in CRITERIA:
@@ -456,17 +463,16 @@ def _check_record(rec, where) -> None:
             or not set(rec["status"].values()) <= set(STATUSES):
         raise ValueError(f"{where}: field 'status' must map {sorted(keys)} to one of {STATUSES}, got {rec['status']!r}")
     crit = rec["criterion"]
-    if crit in RMSE_CRITERIA:
-        if not _is_finite_number(rec.get(crit)):
-            raise ValueError(f"{where}: a {crit!r} record needs a finite {crit!r}, got {rec.get(crit)!r}")
-        near = rec["near_optimal"]
-        ok = isinstance(near, dict) and set(near) == keys and all(
-            isinstance(near[k], list) and len(near[k]) == 2 and near[k][0] <= rec["value" if k != "noise_ratio"
-                                                                                 else k] <= near[k][1]
-            for k in keys)
-        if not ok or not isinstance(rec["near_optimal_points"], int) or rec["near_optimal_points"] < 1:
-            raise ValueError(f"{where}: an RMSE record needs a near_optimal interval per parameter holding the "
-                             f"optimum and near_optimal_points >= 1, got {near!r}, {rec['near_optimal_points']!r}")
+    if crit in RMSE_CRITERIA and not _is_finite_number(rec.get(crit)):
+        raise ValueError(f"{where}: a {crit!r} record needs a finite {crit!r}, got {rec.get(crit)!r}")
+    near = rec["near_optimal"]
+    ok = isinstance(near, dict) and set(near) == keys and all(
+        isinstance(near[k], list) and len(near[k]) == 2 and near[k][0] <= rec["value" if k != "noise_ratio"
+                                                                             else k] <= near[k][1]
+        for k in keys)
+    if not ok or not isinstance(rec["near_optimal_points"], int) or rec["near_optimal_points"] < 1:
+        raise ValueError(f"{where}: a record needs a near_optimal interval per parameter holding the "
+                         f"optimum and near_optimal_points >= 1, got {near!r}, {rec['near_optimal_points']!r}")
 
 
 def check_records(records, source="results") -> list:

@@ -53,7 +53,7 @@ from .io import atomic_savez, atomic_write_json
 __all__ = ["SEARCH_VERSION", "LearningCache", "dataset_keys"]
 
 #: version of the search and its records; part of every key (bump it when a record would change)
-SEARCH_VERSION = 8
+SEARCH_VERSION = 9
 
 _log = logging.getLogger(__name__)
 

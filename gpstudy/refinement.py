@@ -49,7 +49,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.ndimage import maximum_filter
 
-__all__ = ["MARGIN_NATS", "MAX_MAXIMA", "refine_mle"]
+__all__ = ["MARGIN_NATS", "MAX_MAXIMA", "NEAR_OPTIMAL_NATS", "near_optimal_set", "refine_mle"]
 
 #: a local maximum of a dataset's scan profile this close to its best is searched too: a maximum narrower
 #: than a lattice step can hide about C h^2 / 8 above its lattice points (about 2 nats for kp0 at N = 1000)
@@ -62,6 +62,15 @@ PRUNE_NATS = 2.0
 
 #: profile maxima of one dataset searched at most (the best first)
 MAX_MAXIMA = 3
+
+#: the MLE near-optimal set: the points whose eq 25 lies within this of the optimum's. Half a nat (a
+#: likelihood ratio of e^0.5 = 1.65) is the one-standard-error depth of a profile likelihood: the data do not
+#: tell these points apart, so an optimiser (a denser lattice, another search) may report any of them
+NEAR_OPTIMAL_NATS = 0.5
+
+#: the quadratic model of eq 25 around the optimum rests on the evaluated points this close to it (the
+#: window doubles, up to :data:`_FIT_NATS_MAX`, until six points span three values of each parameter)
+_FIT_NATS, _FIT_NATS_MAX = 1.0, 8.0
 
 #: golden-section fraction of a bracket side
 _GOLDEN = 0.381966
@@ -160,7 +169,8 @@ class _Search:
         """``(x, ln sn')``: an opening's probe, ``sn'*`` interpolated between the points on either side of
         ``x`` (or those points' own ``sn'*`` where they differ by more than half a noise-ratio step), or a
         step's three: that and half a step either side of it (within half a step of a bound, the bound and
-        half a step inside it)."""
+        half a step inside it), each replaced by a probe already evaluated within a quarter step of it
+        (:meth:`_reusing`)."""
         left = max((p for p in self.points if p[0] < x), key=lambda p: p[0])
         right = min((p for p in self.points if p[0] > x), key=lambda p: p[0])  # (a re-probe: around itself)
         w = (x - left[0]) / (right[0] - left[0])
@@ -170,8 +180,20 @@ class _Search:
             return x, tuple(ends) if ends[-1] - ends[0] > h / 2 else (float(np.clip(y, *y_box)),)
         if y <= y_box[0] + h / 2 or y >= y_box[1] - h / 2:  # at a bound: the bound and a point inside
             b = y_box[0] if y <= y_box[0] + h / 2 else y_box[1]
-            return x, (float(b), float(b + (h / 2 if b == y_box[0] else -h / 2)))
-        return x, (y - h / 2, y, y + h / 2)
+            probes = (float(b), float(b + (h / 2 if b == y_box[0] else -h / 2)))
+        else:
+            probes = (y - h / 2, y, y + h / 2)
+        return x, self._reusing(x, probes, h)
+
+    def _reusing(self, x, probes, h):
+        """``probes`` with each replaced by the nearest probe already evaluated at ``x`` within a quarter
+        noise-ratio step of it (a re-probe keeps its opening's probes: no Cholesky twice for one place)."""
+        done = sorted(self.evaluated.get(x, {}))
+        out = []
+        for y in probes:
+            near = [t for t in done if abs(t - y) < h / 4 and t not in out]
+            out.append(min(near, key=lambda t: abs(t - y)) if near else y)
+        return tuple(out)
 
     def update(self, x, known, y_box, h):
         """Record a step's values ``known`` ``{ln sn': eq 25}`` at ``ln v = x`` (with those evaluated there
@@ -289,19 +311,19 @@ def _noise_search(evaluator, d, x, known, box, tol, steps=4) -> int:
         y = float(np.clip(y, *box))
         if any(abs(y - t) < 1e-12 for t in ys):
             break
-        known[y] = float(evaluator.evaluate([(float(np.exp(x)), float(np.exp(y)))], [False])[0].ll[d])
+        known[y] = float(evaluator.evaluate([(float(np.exp(x)), float(np.exp(y)))], [False], column=d)[0].ll[0])
         count += 1
     return count
 
 
 def refine_mle(evaluator, sc, settings) -> tuple[list, int]:
-    """``([(ln v, ln sn', eq 25, refined)] per dataset, points evaluated)``: each dataset's best point.
+    """``([(ln v, ln sn', eq 25, refined, near)] per dataset, points evaluated)``: each dataset's best point.
 
     ``sc`` is the :class:`gpstudy.learning.Scan` of ``evaluator``'s datasets and
     ``settings`` the :class:`gpstudy.learning.LearningSettings` (``refine_steps``,
     ``refine_nats``). A search reads only its own dataset's values, and each of its
     steps is one evaluator call, so that a record does not depend on the other
-    datasets.
+    datasets. ``near`` is the optimum's :func:`near_optimal_set`.
     """
     lnv, lns = np.log(sc.values), np.log(sc.noise_ratios)
     cell, h, box = float(lnv[1] - lnv[0]), float(lns[1] - lns[0]), (float(lns[0]), float(lns[-1]))
@@ -311,8 +333,10 @@ def refine_mle(evaluator, sc, settings) -> tuple[list, int]:
     for s in searches:  # one evaluator call per step: its points share K(v) and nothing else's
         while not s.done and (step := s.propose(settings.refine_nats, settings.refine_steps, box, h)) is not None:
             x, ys = step
-            values = evaluator.evaluate([(float(np.exp(x)), float(np.exp(y))) for y in ys], [False] * len(ys))
-            known = {y: float(pv.ll[s.column]) for y, pv in zip(ys, values)}
+            ys = [y for y in ys if y not in s.evaluated.get(x, {})]  # a re-probe repeats its opening's probe
+            values = evaluator.evaluate([(float(np.exp(x)), float(np.exp(y))) for y in ys], [False] * len(ys),
+                                        column=s.column) if ys else []
+            known = {y: float(pv.ll[0]) for y, pv in zip(ys, values)}
             evaluated += len(ys)
             s.update(x, known, box, h)
             if s.steps == len(s.opening) and s.best[1] < found.get(s.column, -np.inf) - PRUNE_NATS:
@@ -328,8 +352,9 @@ def refine_mle(evaluator, sc, settings) -> tuple[list, int]:
 
 
 def _optimum(evaluator, d, F, lnv, lns, searches, tol) -> tuple:
-    """``((ln v, ln sn', eq 25, refined), points evaluated)``: dataset ``d``'s best point once its noise ratio
-    is searched (:func:`_noise_search`) at the ``v`` of its highest profile (a scan row's or a step's)."""
+    """``((ln v, ln sn', eq 25, refined, near), points evaluated)``: dataset ``d``'s best point once its noise
+    ratio is searched (:func:`_noise_search`) at the ``v`` of its highest profile (a scan row's or a step's),
+    and its :func:`near_optimal_set` over the scan's and the searches' points."""
     i, j = np.unravel_index(int(np.argmax(np.where(np.isfinite(F), F, -np.inf))), F.shape)
     known = {}  # {ln v: {ln sn': eq 25}}
     for s in searches:  # two searches can probe one ln v (a cell's midpoint): every value is kept
@@ -337,6 +362,67 @@ def _optimum(evaluator, d, F, lnv, lns, searches, tol) -> tuple:
             known.setdefault(x, {}).update(vals)
     x = max((p for s in searches for p in s.points), key=lambda p: p[1])[0]
     count = _noise_search(evaluator, d, x, known[x], (float(lns[0]), float(lns[-1])), tol)
-    f, x, y = max([(float(F[i, j]), float(lnv[i]), float(lns[j]))]
-                  + [(f, x, y) for x, vals in known.items() for y, f in vals.items()])
-    return (x, y, f, bool(f > F[i, j])), count
+    points = [(float(a), float(b), float(f)) for a, row in zip(lnv, F) for b, f in zip(lns, row)]
+    points += [(x, y, f) for x, vals in known.items() for y, f in vals.items()]
+    f, x, y = max([(float(F[i, j]), float(lnv[i]), float(lns[j]))] + [(f, x, y) for x, y, f in points[F.size:]])
+    box = ((float(lnv[0]), float(lnv[-1])), (float(lns[0]), float(lns[-1])))
+    return (x, y, f, bool(f > F[i, j]), near_optimal_set(points, (x, y, f), box)), count
+
+
+def near_optimal_set(points, optimum, box, nats=NEAR_OPTIMAL_NATS) -> dict:
+    """The MLE near-optimal set of ``optimum`` ``(x, y, f)`` among ``points`` ``[(x, y, f)]`` (``x = ln v``,
+    ``y = ln sn'``, ``f`` eq 25), as ``{"x": (lo, hi), "y": (lo, hi), "points": k, "model": bool}``.
+
+    The set is ``{(x, y): eq 25 >= f - nats}``, projected on each axis: the
+    points the data do not tell apart from the optimum (:data:`NEAR_OPTIMAL_NATS`),
+    as an RMSE criterion's near-optimal set holds the points within its
+    tolerance; a verdict that rests on the optimum must hold across it. Eq 25 is modelled by the quadratic
+    least-squares fit ``q`` to the finite points within ``_FIT_NATS`` of ``f``
+    (the window doubling until six points span three values of each axis):
+    where ``q`` is concave, the set is its ellipse ``q >= f - nats`` (the level
+    taken from ``q``'s own maximum where that lies above ``f``), whose half-width
+    along axis ``i`` is ``sqrt(2 L (H^-1)_ii)`` for ``-H`` the Hessian of ``q`` and
+    ``L`` the level's depth (``model`` true). Otherwise (too few points, or ``q``
+    not concave: ``model`` false) it is the range of the points within ``nats``.
+    Either range is joined with the optimum and the points within ``nats``
+    (``points`` counts those), and clipped to ``box`` ``((x lo, x hi), (y lo, y hi))``.
+    """
+    P = np.array([p for p in points if np.isfinite(p[2])], dtype=float)
+    x0, y0, f0 = (float(a) for a in optimum)
+    near = P[P[:, 2] >= f0 - nats]
+    lo = [min(x0, near[:, 0].min(initial=x0)), min(y0, near[:, 1].min(initial=y0))]
+    hi = [max(x0, near[:, 0].max(initial=x0)), max(y0, near[:, 1].max(initial=y0))]
+    half = _model_half_widths(P, (x0, y0, f0), nats)
+    if half is not None:
+        (cx, cy), (wx, wy) = half
+        lo, hi = [min(lo[0], cx - wx), min(lo[1], cy - wy)], [max(hi[0], cx + wx), max(hi[1], cy + wy)]
+    (bx, by) = box
+    lo = [float(np.clip(lo[0], *bx)), float(np.clip(lo[1], *by))]
+    hi = [float(np.clip(hi[0], *bx)), float(np.clip(hi[1], *by))]
+    return {"x": (lo[0], hi[0]), "y": (lo[1], hi[1]), "points": max(int(len(near)), 1), "model": half is not None}
+
+
+def _model_half_widths(P, optimum, nats):
+    """``((centre x, centre y), (half-width x, half-width y))`` of the quadratic model's set (see
+    :func:`near_optimal_set`), or ``None``."""
+    x0, y0, f0 = optimum
+    window = _FIT_NATS
+    while True:
+        W = P[P[:, 2] >= f0 - window]
+        if len(W) >= 6 and len(np.unique(W[:, 0])) >= 3 and len(np.unique(W[:, 1])) >= 3:
+            break
+        if window >= _FIT_NATS_MAX:
+            return None
+        window *= 2
+    dx, dy = W[:, 0] - x0, W[:, 1] - y0
+    A = np.column_stack([np.ones_like(dx), dx, dy, 0.5 * dx * dx, dx * dy, 0.5 * dy * dy])
+    scale = np.abs(A).max(axis=0)
+    coef = np.linalg.lstsq(A / scale, W[:, 2], rcond=None)[0] / scale
+    c, g, H = coef[0], coef[1:3], -np.array([[coef[3], coef[4]], [coef[4], coef[5]]])
+    if not np.all(np.linalg.eigvalsh(H) > 0):
+        return None
+    Hinv = np.linalg.inv(H)
+    d = Hinv @ g  # the model's maximum, relative to the optimum
+    level = max(c + 0.5 * float(g @ d) - f0, 0.0) + nats
+    half = np.sqrt(2.0 * level * np.diag(Hinv))
+    return (x0 + float(d[0]), y0 + float(d[1])), (float(half[0]), float(half[1]))

@@ -70,13 +70,12 @@ def _record(**kw):
 
 
 def test_check_status():
-    check_status(_record(), "f.json: record 0", needs_interval=True)
-    check_status(_record(near_optimal=None, near_optimal_points=None), "f", needs_interval=False)  # an MLE record
+    check_status(_record(), "f.json: record 0")
     with pytest.raises(ValueError, match="f: field 'near_optimal' must map"):
-        check_status(_record(near_optimal=None), "f", needs_interval=True)
+        check_status(_record(near_optimal=None), "f")
     with pytest.raises(ValueError, match="lo <= 0.5 <= hi"):
-        check_status(_record(near_optimal={"ls": [0.1, 0.2], "noise_ratio": [0.6, 0.9]}), "f", needs_interval=True)
+        check_status(_record(near_optimal={"ls": [0.1, 0.2], "noise_ratio": [0.6, 0.9]}), "f")
     with pytest.raises(ValueError, match="unknown status"):
-        check_status(_record(status={"ls": I, "noise_ratio": "flat"}), "f", needs_interval=False)
+        check_status(_record(status={"ls": I, "noise_ratio": "flat"}), "f")
     with pytest.raises(ValueError, match="must map 'ls' and 'noise_ratio'"):
-        check_status(_record(status={"sg": I, "noise_ratio": I}), "f", needs_interval=False)
+        check_status(_record(status={"sg": I, "noise_ratio": I}), "f")

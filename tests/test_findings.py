@@ -245,12 +245,12 @@ def test_eq36_remark_says_the_published_curve_does_not_fit_the_papers_table2():
 # ----------------------------------------------------------------------------- MLE against RMSE
 def _table2_pairs(kernel, param, cells):
     """Table 2 rows of ``kernel``: ``{n: (mle mean, rmse mean)}``, standard errors 0.03 and 0.04, 10 and 8
-    datasets used, the RMSE cell's near-optimal interval its mean -/+ 0.02."""
+    datasets used, the near-optimal intervals their means -/+ 0.01 (MLE) and 0.02 (RMSE)."""
     return pd.DataFrame([{"kernel": kernel, "n": n, "criterion": c, "param": param, "value_mean": v, "value_se": se,
                           "datasets": 10, "value_used": used, "value_near_lo": v - near, "value_near_hi": v + near}
                          for n, pair in cells.items()
                          for c, v, se, used, near in zip(("mle", "rmse"), pair, (0.03, 0.04), (10, 8),
-                                                         (np.nan, 0.02))])
+                                                         (0.01, 0.02))])
 
 
 def test_mle_rmse_claims_agree_for_kgd_and_differ_for_ks():
@@ -263,13 +263,14 @@ def test_mle_rmse_claims_agree_for_kgd_and_differ_for_ks():
     close, far, missing = (rows[f"mle_rmse_agree.kgd.N{n}.sg"] for n in (500, 1000, 2000))
     assert close["reproduced"] == pytest.approx(0.1) and close["tolerance"] == pytest.approx(0.35)
     assert close["spread"] == pytest.approx(0.05) and close["n_cases"] == 8 and close["verdict"] == "reproduced"
-    assert (close["low"], close["high"]) == pytest.approx((0.08 - 1.645 * 0.05, 0.12 + 1.645 * 0.05))
+    # around [1.48 - 1.41, 1.52 - 1.39]: the RMSE cell's interval less the MLE cell's
+    assert (close["low"], close["high"]) == pytest.approx((0.07 - 1.645 * 0.05, 0.13 + 1.645 * 0.05))
     assert far["verdict"] == "differs" and missing["verdict"] == "not evaluated"
     apart, alike = rows["mle_rmse_differ.ks.N500.ls"], rows["mle_rmse_differ.ks.N1000.ls"]
-    # RMSE - MLE = -0.20, its interval -0.22 - 1.645 x 0.05 .. -0.18 + 1.645 x 0.05: |.| wholly above 0.065
+    # RMSE - MLE = -0.20, its interval -0.23 - 1.645 x 0.05 .. -0.17 + 1.645 x 0.05: |.| wholly above 0.065
     assert apart["comparison"] == "greater" and apart["reproduced"] == pytest.approx(0.2)
     assert apart["tolerance"] == pytest.approx(0.065) and apart["verdict"] == "reproduced"
-    assert apart["low"] == pytest.approx(0.18 - 1.645 * 0.05)
+    assert apart["low"] == pytest.approx(0.17 - 1.645 * 0.05)
     # -0.01 with an interval holding 0: its absolute value may or may not exceed the floored 25 % (0.05)
     assert alike["tolerance"] == pytest.approx(0.05) and alike["verdict"] == "undecided"
     assert "the paper: they differ substantially" in apart["note"]

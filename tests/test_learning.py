@@ -22,7 +22,7 @@ from gpstudy.datasets import Datasets, eval_grid, load_sample_sets
 from gpstudy.evaluator import SharedEvaluator
 from gpstudy.grids import parabolic_minimum, scan_support_profile
 from gpstudy.learning import CRITERIA, LearningSettings, Scan, check_records, learn, rmse_optimum, scan
-from gpstudy.refinement import refine_mle
+from gpstudy.refinement import NEAR_OPTIMAL_NATS, near_optimal_set, refine_mle
 
 
 @pytest.fixture(autouse=True)
@@ -116,8 +116,14 @@ def test_rmse_optimum_is_the_best_point_of_its_lattice_and_inside_its_near_optim
     data, ev, res = small
     sc = res.scan
     for rec in res.records:
-        if rec["criterion"] == "mle":
-            assert rec["near_optimal"] is None
+        if rec["criterion"] == "mle":  # its interval holds the optimum and every scan point within half a nat
+            d = data.labels.index((rec["scene"], rec["r"]))
+            i, j = np.nonzero(sc.ll[:, :, d] >= rec["log_likelihood"] - NEAR_OPTIMAL_NATS)
+            for key, x in (("ls", np.append(sc.values[i], rec["value"])),
+                           ("noise_ratio", np.append(sc.noise_ratios[j], rec["noise_ratio"]))):
+                lo, hi = rec["near_optimal"][key]
+                assert lo * (1 - 1e-12) <= x.min() and x.max() <= hi * (1 + 1e-12), key
+            assert rec["near_optimal_points"] >= 1
             continue
         d = data.labels.index((rec["scene"], rec["r"]))
         R = sc.rmse[rec["criterion"]][:, :, d]
@@ -262,7 +268,7 @@ class _Surface:
         self.f, self.calls = f, 0
         self.data = SimpleNamespace(has_rmse=False, targets=np.zeros((1, 1)))
 
-    def evaluate(self, points, with_rmse):
+    def evaluate(self, points, with_rmse, column=None):
         from gpstudy.evaluator import PointValues
 
         self.calls += len(points)
@@ -283,8 +289,11 @@ def test_the_narrow_deeper_of_two_wells_is_found_and_refined():
     ev = _Surface(_two_wells)
     sc = scan(ev, settings)
     assert sc.ll.max() < 0.1  # the lattice misses the narrow well's top
-    (x, y, f, refined), = refine_mle(ev, sc, settings)[0]
+    (x, y, f, refined, near), = refine_mle(ev, sc, settings)[0]
     assert refined and abs(x - 1.25) < 0.01 and abs(y + 1.0) < 0.05 and f > 1.5 - 0.01
+    # its near-optimal set is the narrow well's: +- sqrt(2 x 0.5 / 80) = 0.11 in ln v, +- 1 in ln sn'
+    assert near["model"] and near["x"] == pytest.approx((1.25 - 0.112, 1.25 + 0.112), abs=0.02)
+    assert near["y"] == pytest.approx((-2.0, 0.0), abs=0.05)
 
 
 def test_flat_rmse_surface_gives_the_interval_of_its_near_optimal_points():
@@ -301,6 +310,42 @@ def test_flat_rmse_surface_gives_the_interval_of_its_near_optimal_points():
     assert rec["near_optimal"]["noise_ratio"] == [noise[0], noise[-1]]  # flat in the noise ratio
     assert rec["status"] == {"ls": "interior", "noise_ratio": "unidentified"}
     assert rec["near_optimal_points"] == 27
+
+
+def _quadratic_points(a, b, c, step=0.25, m=9):
+    """A lattice of eq 25 = -(a x^2 + 2 b x y + c y^2) / 2 around its maximum at (0.1, -0.2), value 0."""
+    g = np.arange(-(m // 2), m // 2 + 1) * step
+    return [(x + 0.1, y - 0.2, -0.5 * (a * x * x + 2 * b * x * y + c * y * y)) for x in g for y in g]
+
+
+def test_the_mle_near_optimal_set_is_the_ellipse_of_a_quadratic_surface():
+    """On an exact quadratic with a tilted ridge the set within 0.5 nats projects on each axis to
+    sqrt(2 x 0.5 x (H^-1)_ii) either side of the maximum: by hand, H = [[4, 3], [3, 4]] gives
+    (H^-1)_ii = 4 / 7, half-widths sqrt(4 / 7) = 0.756, wider than the lattice points inside it show."""
+    points = _quadratic_points(4.0, 3.0, 4.0)
+    box = ((-5.0, 5.0), (-5.0, 5.0))
+    near = near_optimal_set(points, (0.1, -0.2, 0.0), box, nats=0.5)
+    half = np.sqrt(4.0 / 7.0)
+    assert near["model"] is True
+    assert near["x"] == pytest.approx((0.1 - half, 0.1 + half), abs=1e-9)
+    assert near["y"] == pytest.approx((-0.2 - half, -0.2 + half), abs=1e-9)
+    assert near["points"] == sum(f >= -0.5 for _, _, f in points)
+    # the box clips it; an optimum the model puts below its own maximum widens it by that depth
+    clipped = near_optimal_set(points, (0.1, -0.2, 0.0), ((0.0, 5.0), (-5.0, 0.0)), nats=0.5)
+    assert clipped["x"][0] == 0.0 and clipped["y"][1] == 0.0
+    lower = [(x, y, f - 0.1 * (x == 0.1 and y == -0.2)) for x, y, f in points]  # its own point 0.1 lower
+    deeper = near_optimal_set(lower, (0.1, -0.2, -0.1), box, nats=0.5)
+    assert deeper["x"][1] - deeper["x"][0] > near["x"][1] - near["x"][0]
+
+
+def test_the_mle_near_optimal_set_without_a_concave_model_is_the_range_of_its_points():
+    """Too few points, or a saddle: the set is the range of the points within the depth (with the optimum)."""
+    few = [(0.0, 0.0, 0.0), (0.5, 0.0, -0.2), (0.0, 1.0, -0.4), (3.0, 3.0, -5.0)]
+    near = near_optimal_set(few, (0.0, 0.0, 0.0), ((-5, 5), (-5, 5)), nats=0.5)
+    assert near == {"x": (0.0, 0.5), "y": (0.0, 1.0), "points": 3, "model": False}
+    saddle = [(x, y, -0.5 * (x * x - y * y)) for x in np.linspace(-1, 1, 5) for y in np.linspace(-1, 1, 5)]
+    near = near_optimal_set(saddle, (0.0, 0.0, 0.0), ((-5, 5), (-5, 5)), nats=0.5)
+    assert near["model"] is False and near["y"] == (-1.0, 1.0)
 
 
 # ------------------------------------------------------------------ files and validation
@@ -553,6 +598,21 @@ def test_learning_with_compiled_kernel_values_finds_the_optima_of_the_numpy_path
             assert a["noise_ratio"] == pytest.approx(b["noise_ratio"], rel=1e-6)
 
 
+def test_one_column_gives_that_dataset_s_value_of_every_column_s_evaluation(small):
+    """A refinement step's call for one dataset: its eq 25 as among every dataset's, one value per point."""
+    data, ev, _ = small
+    points = [(0.4, 0.05), (0.4, 0.2), (0.9, 0.1)]
+    every = ev.evaluate(points, [False] * 3)
+    for d in range(data.targets.shape[1]):
+        one = ev.evaluate(points, [False] * 3, column=d)
+        assert [pv.ll.shape for pv in one] == [(1,)] * 3
+        assert [pv.ll[0] for pv in one] == pytest.approx([pv.ll[d] for pv in every], rel=1e-12)
+    with pytest.raises(ValueError, match="column"):
+        ev.evaluate(points[:1], [True], column=0)
+    with pytest.raises(ValueError, match="column"):
+        ev.evaluate(points[:1], [False], column=data.targets.shape[1])
+
+
 def test_the_work_summary_counts_what_the_evaluator_did():
     data, _ = _datasets()
     ev = SharedEvaluator("kp1", data, band_min_points=3)
@@ -573,7 +633,7 @@ def test_a_narrow_tilted_ridge_is_found_wherever_it_lies_between_the_scan_points
     for x0 in np.linspace(-1.4, 1.4, 15):
         for y0 in np.linspace(-2.3, 0.3, 14):
             ev = _Surface(lambda x, y: -20.0 * (x - x0) ** 2 - 32.0 * (y - y0 - 1.5 * (x - x0)) ** 2)
-            (_, _, f, _), = refine_mle(ev, scan(ev, settings), settings)[0]
+            (_, _, f, _, _), = refine_mle(ev, scan(ev, settings), settings)[0]
             worst = min(worst, f)
     assert worst > -0.01
 
@@ -590,5 +650,5 @@ def test_the_optimum_keeps_every_value_that_two_searches_took_at_one_v():
     F = np.array([[f(x, y) for y in lns] for x in lnv])
     first = _Search(0, [(0.25, f(0.25, -1.0), -1.0)], 0.5, 0.0, {0.25: {-1.0: f(0.25, -1.0)}})
     second = _Search(0, [(0.25, f(0.25, -3.0), -3.0)], 0.5, 0.0, {0.25: {-3.0: f(0.25, -3.0)}})
-    (x, y, value, refined), _ = _optimum(_Surface(f), 0, F, lnv, lns, [first, second], 1e-3)
+    (x, y, value, refined, _), _ = _optimum(_Surface(f), 0, F, lnv, lns, [first, second], 1e-3)
     assert (x, y, value, refined) == (0.25, -1.0, 0.0, True)

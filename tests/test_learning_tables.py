@@ -28,17 +28,15 @@ from gpreport.learning_tables import (
 
 def _rec(kernel="ks", n=500, scene="a", r=0, crit="mle", value=0.2, sn=0.5, statuses=("interior", "interior"),
          near=None, **kw):
-    """A learning record of the learner's schema; an RMSE record's near-optimal range defaults to its optimum."""
+    """A learning record of the learner's schema; its near-optimal range defaults to its optimum."""
     param = "sg" if kernel == "kgd" else "ls"
-    rmse = crit != "mle"
-    if near is None and rmse:
+    if near is None:
         near = ((value, value), (sn, sn))
     rec = {"kernel": kernel, "n": n, "scene": scene, "r": r, "criterion": crit, "param": param, "value": value,
            "noise_ratio": sn, "objective": -100.0 if crit == "mle" else 0.5, "log_likelihood": -100.0,
            "white_noise_gain": 10.0, "white_noise": False,
            "status": {param: statuses[0], "noise_ratio": statuses[1]},
-           "near_optimal": {param: list(near[0]), "noise_ratio": list(near[1])} if near else None,
-           "near_optimal_points": 1 if rmse else None,
+           "near_optimal": {param: list(near[0]), "noise_ratio": list(near[1])}, "near_optimal_points": 1,
            "rmse": 0.5, "rmse_sa": 0.4, "rmse_clamped": 0.45}
     rec.update(kw)
     return rec
@@ -73,10 +71,10 @@ def test_a_cell_enters_censored_values_at_their_bound_and_leaves_unidentified_on
     assert (s["value_censored_lower"], s["value_censored_upper"], s["value_unidentified"]) == (2, 1, 1)
     assert s["value_se"] == pytest.approx(np.std([0.05, 0.05, 0.2, 0.3, 0.5, 4.0], ddof=1) / np.sqrt(6))
     assert s["noise_ratio_used"] == 7 and s["noise_ratio_mean"] == pytest.approx(0.5)
-    assert np.isnan(s["value_near_lo"])  # an MLE cell has no near-optimal interval
+    assert s["value_near_lo"] == s["value_near_hi"] == pytest.approx(0.85)  # each range its optimum here
     t = table2(_censored_frame(tmp_path, statuses, values), PAPER)
     md = table2_markdown(t)
-    assert "l_s = 0.85 ± 1.55 [0.63], median 0.25 (0.26)" in md and "| 2/1/1, 0/0/0 of 7 |" in md
+    assert "l_s = 0.85 ± 1.55 [0.63], median 0.25, near 0.85-0.85 (0.26)" in md and "| 2/1/1, 0/0/0 of 7 |" in md
     assert TABLE2_NOTE in md and "enters every statistic at the bound" in md
     assert r"$\pm$" in table2_latex(t)
 

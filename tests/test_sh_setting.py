@@ -74,8 +74,8 @@ def _rec(scene, n, r, value, sn, kernel="kgd", crit="mle", statuses=("interior",
     return {"kernel": kernel, "n": n, "scene": scene, "r": r, "criterion": crit, "param": param, "value": value,
             "noise_ratio": sn, "objective": -100.0, "log_likelihood": -100.0, "white_noise_gain": 10.0,
             "white_noise": False, "status": {param: statuses[0], "noise_ratio": statuses[1]},
-            "near_optimal": None if crit == "mle" else {param: [value, value], "noise_ratio": [sn, sn]},
-            "near_optimal_points": None if crit == "mle" else 1, "rmse": 0.5, "rmse_sa": 0.4}
+            "near_optimal": {param: [value, value], "noise_ratio": [sn, sn]},
+            "near_optimal_points": 1, "rmse": 0.5, "rmse_sa": 0.4}
 
 
 def test_mle_settings_take_the_censored_median_of_the_optima(tmp_path):
