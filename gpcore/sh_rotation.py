@@ -193,6 +193,11 @@ def rotate(coeffs, R=None, method: str = "recursion", blocks=None) -> np.ndarray
     return out
 
 
+#: runs of each path per rotation, the least timed: a run preempted once (a rotation 3.5 times its
+#: neighbours at L = 50 in a paper run) would otherwise decide the paired speed claim
+TIMING_REPEATS = 3
+
+
 def fast_rotation_check(gp, rotations, lmax_list) -> tuple[list[dict], list[dict]]:
     """Eq 35 against Wigner-D rotation of the GP coefficients, per ``L`` in ``lmax_list``: ``(rows, times)``.
 
@@ -204,8 +209,8 @@ def fast_rotation_check(gp, rotations, lmax_list) -> tuple[list[dict], list[dict
     row per ``L``: the largest relative differences ``|a - b| / |c*|`` over the
     rotations and the median wall time per rotation of each path (the Wigner
     paths include building ``D(R)``); ``times`` one row per ``(L, rotation,
-    method)`` with its wall time ``ms``, so that the paths can be compared
-    paired over the rotations.
+    method)`` with its wall time ``ms`` (the least of :data:`TIMING_REPEATS`
+    runs), so that the paths can be compared paired over the rotations.
     """
     rows, timed = [], []
     rotations = [check_rotation(R) for R in rotations]
@@ -218,12 +223,15 @@ def fast_rotation_check(gp, rotations, lmax_list) -> tuple[list[dict], list[dict
         for R in rotations:
             out = {}
             for m in times:
-                t0 = time.perf_counter()
-                if m == "eq35":
-                    out[m] = coefficients_from_fit(gp, int(L), rotation=R, coefficients=a)
-                else:
-                    out[m] = rotate(c, R, m)
-                times[m].append(time.perf_counter() - t0)
+                best = np.inf
+                for _ in range(TIMING_REPEATS):
+                    t0 = time.perf_counter()
+                    if m == "eq35":
+                        out[m] = coefficients_from_fit(gp, int(L), rotation=R, coefficients=a)
+                    else:
+                        out[m] = rotate(c, R, m)
+                    best = min(best, time.perf_counter() - t0)
+                times[m].append(best)
             for key in diff:
                 p, q = key.split("_vs_")
                 diff[key] = max(diff[key], float(np.linalg.norm(out[p] - out[q]) / norm))

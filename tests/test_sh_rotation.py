@@ -128,6 +128,23 @@ def test_eq35_rotation_equals_refit_on_rotated_samples_and_wigner():
             assert r[f"ms_per_rotation_{key}"] > 0
 
 
+def test_a_rotation_s_time_is_the_least_of_its_runs(monkeypatch):
+    """One preempted run (10 ms where the others take 1 ms) does not reach the per-rotation time."""
+    X = fibonacci_sphere(100)
+    gp = GaussianProcess(kernels.make("kgd", sg=1.5), 0.1, mean="sample").fit(X, 1 + X[:, 2] ** 2)
+    state = {"calls": 0, "now": 0.0}
+
+    def clock():  # start/stop pairs: the first run of every path lasts 10 ms, the others 1 ms
+        call, state["calls"] = state["calls"], state["calls"] + 1
+        if call % 2:  # a stop
+            state["now"] += 10e-3 if (call // 2) % sh_rotation.TIMING_REPEATS == 0 else 1e-3
+        return state["now"]
+
+    monkeypatch.setattr(sh_rotation.time, "perf_counter", clock)
+    _, times = sh_rotation.fast_rotation_check(gp, [random_rotation(3)], [4])
+    assert sh_rotation.TIMING_REPEATS >= 2 and [t["ms"] for t in times] == pytest.approx([1.0] * 3)
+
+
 def test_rotation_study_runs_on_a_lookup():
     rows, times = sh_study.rotation_study(kernels.make("kgd", sg=1.5), 0.1, lambda d: 1 + d[:, 2] ** 2, 100, [3], 2,
                                           seed=1)
