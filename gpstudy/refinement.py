@@ -39,7 +39,8 @@ on its own dataset's values only:
   (:func:`_noise_search`).
 
 The optimum is the best point evaluated, scan included: never below the
-scan's best lattice point.
+scan's best lattice point. Its near-optimal set (:func:`near_optimal_set`)
+holds the points whose eq 25 lies within :data:`NEAR_OPTIMAL_NATS` of it.
 """
 
 from __future__ import annotations
