@@ -119,7 +119,8 @@ def check_status(rec: dict, where: str) -> None:
 
     ``status`` must map the record's ``param`` and ``noise_ratio`` to one of
     :data:`STATUSES`; ``near_optimal`` (every criterion's: the MLE's within
-    half a nat of eq 25, an RMSE criterion's within its tolerance) must map both to ``[lo, hi]`` with ``lo <= value <= hi``
+    half a nat of eq 25, an RMSE criterion's within its tolerance) must map
+    both to ``[lo, hi]`` with ``lo <= value <= hi``
     (the optimum lies in its near-optimal range) and ``near_optimal_points``
     be a positive count.
     """
