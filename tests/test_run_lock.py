@@ -6,10 +6,28 @@ tests/test_workflow.py::test_a_killed_run_finishes_with_a_plain_rerun.
 import os
 import subprocess
 import sys
+import time
+from pathlib import Path
 
 import pytest
 
 from gpstudy import run_lock
+
+
+def _started(argv, cwd):
+    """A child running ``argv`` in ``cwd``, returned once ``/proc`` shows its command line.
+
+    Popen returns as soon as the exec begins; for a few microseconds after that the kernel shows an
+    empty ``/proc/<pid>/cmdline``, which :func:`run_lock.live_snakemake` rightly does not count.
+    """
+    proc = subprocess.Popen(argv, cwd=cwd)
+    deadline = time.monotonic() + 10
+    while not Path(f"/proc/{proc.pid}/cmdline").read_bytes():
+        if time.monotonic() > deadline:
+            proc.kill()
+            pytest.fail(f"{argv} shows no command line after 10 s")
+        time.sleep(0.001)
+    return proc
 
 
 def _locked(path):
@@ -39,7 +57,7 @@ def test_a_lock_held_by_a_live_snakemake_process_is_left_alone(tmp_path):
     fake = tmp_path / "bin" / "snakemake"  # a process whose command is `snakemake`, living in tmp_path
     fake.parent.mkdir()
     fake.symlink_to("/bin/sleep")
-    proc = subprocess.Popen([str(fake), "30"], cwd=tmp_path)
+    proc = _started([str(fake), "30"], cwd=tmp_path)
     try:
         assert run_lock.live_snakemake(tmp_path) == [proc.pid]
         assert not run_lock.stale_lock(tmp_path)
@@ -58,7 +76,7 @@ def test_a_snakemake_process_elsewhere_does_not_count(tmp_path):
     other.mkdir()
     fake = tmp_path / "snakemake"
     fake.symlink_to("/bin/sleep")
-    proc = subprocess.Popen([str(fake), "30"], cwd=other)
+    proc = _started([str(fake), "30"], cwd=other)
     try:
         assert run_lock.live_snakemake(tmp_path) == [] and run_lock.stale_lock(tmp_path)
     finally:
